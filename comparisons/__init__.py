@@ -1,0 +1,1 @@
+"""Cross-method comparisons, pytest gates and the verification report."""

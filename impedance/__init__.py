@@ -1,0 +1,1 @@
+"""Kulla's exact impedance model (frequency domain, no modal truncation)."""

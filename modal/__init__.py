@@ -1,0 +1,1 @@
+"""N-mode truncated (assumed-modes) state-space model."""

@@ -1,0 +1,1 @@
+"""exudyn multibody simulation of the spinning flexible body."""

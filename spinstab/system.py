@@ -1,0 +1,370 @@
+"""The system description: one spinning hub with rods and rotors.
+
+Every model in spinstab (``spinstab.impedance``, ``spinstab.modal``,
+``spinstab.multibody``) reads these objects; none keeps its own copy of the
+parameters.
+
+Units are SI throughout (kg, m, s, rad/s, N m^2, N m s); the only exception is
+the rod azimuth, given in degrees (``azimuth_deg``) as in the files.
+
+Geometry is given relative to the central body's centre of mass, in body
+axes. Kulla's body frame (the frame every model works in) has the same axes
+but its origin at the *composite* centre of mass; :class:`RodFrame` gives each
+rod's root and direction in that frame together with Kulla's parameters
+``r`` (signed), ``h``, ``phi``, ``eps``, ``rho`` and the tip-mass ratio.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+from dataclasses import dataclass, field
+from functools import cached_property
+
+import numpy as np
+
+from .errors import ConfigError
+
+RADIAL = "radial"
+AXIAL = "axial"
+ROD_KINDS = (RADIAL, AXIAL)
+DIRECTIONS = ("+3", "-3")
+TRANSLATIONS = ("free", "fixed")
+
+#: Relative tolerance of the equilibrium checks (spin axis principal, radial
+#: rods pointing away from the spin axis, axial rods on it).
+GEOMETRY_RTOL = 1e-9
+
+
+def _number(key: str, value, *, positive=False, nonnegative=False) -> float:
+    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+        raise ConfigError(key, f"must be a number, got {type(value).__name__} {value!r}")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ConfigError(key, f"must be finite, got {value}")
+    if positive and not value > 0:
+        raise ConfigError(key, f"must be > 0, got {value}")
+    if nonnegative and not value >= 0:
+        raise ConfigError(key, f"must be >= 0, got {value}")
+    return value
+
+
+def _choice(key: str, value, choices) -> str:
+    if not isinstance(value, str):
+        raise ConfigError(key, f"must be a string, one of {', '.join(map(repr, choices))}; got {value!r}")
+    if value not in choices:
+        raise ConfigError(key, f"must be one of {', '.join(map(repr, choices))}, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class Body:
+    """The rigid central body.
+
+    Parameters
+    ----------
+    mass : float
+        Mass in kg, > 0.
+    inertia : tuple of 3 floats
+        Principal moments of inertia about its own centre of mass along body
+        axes 1, 2, 3, in kg m^2; each > 0 and satisfying the triangle
+        inequality.
+    """
+
+    mass: float
+    inertia: tuple[float, float, float]
+
+    def __post_init__(self):
+        object.__setattr__(self, "mass", _number("body.mass", self.mass, positive=True))
+        inertia = self.inertia
+        if isinstance(inertia, (str, bytes)) or not hasattr(inertia, "__len__") or len(inertia) != 3:
+            raise ConfigError("body.inertia", f"must be a list of 3 numbers [I1, I2, I3], got {inertia!r}")
+        inertia = tuple(_number(f"body.inertia[{i}]", v, positive=True) for i, v in enumerate(inertia))
+        object.__setattr__(self, "inertia", inertia)
+        i1, i2, i3 = inertia
+        for a, b, c, name in ((i1, i2, i3, "I1 + I2 >= I3"), (i2, i3, i1, "I2 + I3 >= I1"),
+                              (i3, i1, i2, "I3 + I1 >= I2")):
+            if a + b < c * (1 - 1e-12):
+                raise ConfigError("body.inertia", f"violates the triangle inequality {name} "
+                                  f"({a:g} + {b:g} < {c:g}): no rigid body has these moments")
+
+
+@dataclass(frozen=True)
+class Rotor:
+    """Rigid symmetric rotor with its axis parallel to body axis 3.
+
+    Parameters
+    ----------
+    momentum : float
+        Angular momentum of its spin relative to the body, along +3, in
+        N m s (Kulla's R). Its mass and inertia belong in the body's.
+    """
+
+    momentum: float
+
+    def __post_init__(self):
+        object.__setattr__(self, "momentum", _number("rotors[].momentum", self.momentum))
+
+
+@dataclass(frozen=True)
+class Rod:
+    """A uniform clamped-free Euler-Bernoulli rod (boom).
+
+    Parameters
+    ----------
+    kind : {"radial", "axial"}
+        Radial rods lie perpendicular to the spin axis, axial rods along it.
+    length : float
+        Length l in m, > 0.
+    mass_per_length : float
+        mu in kg/m, > 0.
+    bending_stiffness : float
+        EI in N m^2, the same in both bending planes, > 0.
+    root : float
+        Radial: distance in m of the root from the hub's axis 3 (>= 0).
+        Axial: coordinate in m of the root along axis 3 (signed).
+    direction : {"+3", "-3"}
+        Axial rods only: which way the rod points.
+    azimuth_deg : float
+        Radial rods only: angle in degrees of the rod from axis 1 about axis 3.
+    height : float
+        Radial rods only: height in m of the root above the body's equatorial
+        plane.
+    tip_mass : float
+        Point mass in kg at the free end, >= 0.
+    damping : float
+        Kelvin-Voigt retardation time in s, >= 0: bending moment
+        ``EI (curvature + damping * curvature rate)`` in the rod's material
+        frame.
+    """
+
+    kind: str
+    length: float
+    mass_per_length: float
+    bending_stiffness: float
+    root: float = 0.0
+    direction: str = "+3"
+    azimuth_deg: float = 0.0
+    height: float = 0.0
+    tip_mass: float = 0.0
+    damping: float = 0.0
+
+    def __post_init__(self):
+        _choice("rods[].kind", self.kind, ROD_KINDS)
+        for name in ("length", "mass_per_length", "bending_stiffness"):
+            object.__setattr__(self, name, _number(f"rods[].{name}", getattr(self, name), positive=True))
+        for name in ("tip_mass", "damping"):
+            object.__setattr__(self, name, _number(f"rods[].{name}", getattr(self, name), nonnegative=True))
+        object.__setattr__(self, "root", _number("rods[].root", self.root, nonnegative=self.kind == RADIAL))
+        for name in ("azimuth_deg", "height"):
+            object.__setattr__(self, name, _number(f"rods[].{name}", getattr(self, name)))
+        _choice("rods[].direction", self.direction, DIRECTIONS)
+
+    @property
+    def mass(self) -> float:
+        """Rod mass without the tip mass, kg."""
+        return self.mass_per_length * self.length
+
+
+@dataclass(frozen=True)
+class RodFrame:
+    """A rod in Kulla's body frame (origin at the composite centre of mass).
+
+    Attributes
+    ----------
+    index : int
+        Position of the rod in ``System.rods``.
+    root_position : ndarray, shape (3,)
+        Root point in m.
+    direction : ndarray, shape (3,)
+        Unit vector from root to tip.
+    r : float
+        Radial rod: signed distance in m of the root from the spin axis along
+        ``direction``. Axial rod: signed distance of the root from the
+        equatorial plane along ``direction`` (Kulla's r, both cases).
+    h : float
+        Radial rod: height of the root above the composite equatorial plane,
+        m (0 for axial rods).
+    phi : float
+        Radial rod: azimuth in rad (0 for axial rods).
+    sign : int
+        Axial rod: +1 for "+3", -1 for "-3" (+1 for radial rods).
+    epsilon : float
+        EI / (W^2 mu l^4), dimensionless.
+    rho : float
+        r / l.
+    tip_mass_ratio : float
+        m / (mu l).
+    """
+
+    index: int
+    rod: Rod
+    root_position: np.ndarray
+    direction: np.ndarray
+    r: float
+    h: float
+    phi: float
+    sign: int
+    epsilon: float
+    rho: float
+    tip_mass_ratio: float
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Composite (undeformed) mass properties.
+
+    Attributes
+    ----------
+    mass : float
+        Total mass, kg.
+    center_of_mass : ndarray, shape (3,)
+        Composite centre of mass relative to the central body's centre of
+        mass, body axes, m.
+    inertia : ndarray, shape (3, 3)
+        Inertia tensor J = sum m (|p|^2 1 - p p^T) about the composite centre
+        of mass, kg m^2. ``inertia[0, 1]`` is the tensor component I12 (minus
+        the engineering product of inertia).
+    """
+
+    mass: float
+    center_of_mass: np.ndarray
+    inertia: np.ndarray
+
+
+@dataclass(frozen=True)
+class System:
+    """A spinning rigid body carrying rods and rotors.
+
+    Parameters
+    ----------
+    spin_rate : float
+        Mean spin rate W about body axis 3, rad/s, > 0.
+    body : Body
+        The rigid central body.
+    rods : tuple of Rod
+    rotors : tuple of Rotor
+    translation : {"free", "fixed"}
+        "fixed": the body frame's origin (composite centre of mass) is held
+        inertially fixed.
+    name : str
+        Free text.
+
+    Construction validates the equilibrium: axis 3 must be a principal axis
+    of the composite (I13 = I23 = 0), radial rods must point away from the
+    composite spin axis and axial rods must lie on it, since otherwise steady
+    spin about axis 3 with straight rods is not an equilibrium.
+    """
+
+    spin_rate: float
+    body: Body
+    rods: tuple[Rod, ...] = ()
+    rotors: tuple[Rotor, ...] = ()
+    translation: str = "free"
+    name: str = ""
+
+    def __post_init__(self):
+        object.__setattr__(self, "spin_rate", _number("spin_rate", self.spin_rate, positive=True))
+        _choice("translation", self.translation, TRANSLATIONS)
+        if not isinstance(self.name, str):
+            raise ConfigError("name", f"must be a string, got {self.name!r}")
+        if not isinstance(self.body, Body):
+            raise ConfigError("body", f"must be a Body, got {type(self.body).__name__}")
+        for attr, cls in (("rods", Rod), ("rotors", Rotor)):
+            items = tuple(getattr(self, attr))
+            for i, item in enumerate(items):
+                if not isinstance(item, cls):
+                    raise ConfigError(f"{attr}[{i}]", f"must be a {cls.__name__}, got {type(item).__name__}")
+            object.__setattr__(self, attr, items)
+        self._check_equilibrium()
+
+    # -- derived quantities -------------------------------------------------
+
+    @property
+    def rotor_momentum(self) -> float:
+        """Total relative angular momentum R of the rotors along +3, N m s."""
+        return float(sum(r.momentum for r in self.rotors))
+
+    @property
+    def fixed_translation(self) -> bool:
+        return self.translation == "fixed"
+
+    @cached_property
+    def mass_properties(self) -> MassProperties:
+        """Composite mass properties, see :class:`MassProperties`."""
+        from .massprops import composite_mass_properties
+
+        return composite_mass_properties(self)
+
+    @cached_property
+    def rod_frames(self) -> tuple[RodFrame, ...]:
+        """Each rod in Kulla's body frame, see :class:`RodFrame`."""
+        c = self.mass_properties.center_of_mass
+        frames = []
+        for i, rod in enumerate(self.rods):
+            p0 = rod_root_in_hub_frame(rod) - c
+            e = rod_direction(rod)
+            l, mu = rod.length, rod.mass_per_length
+            if rod.kind == RADIAL:
+                r = float(p0 @ e)
+                h = float(p0[2])
+                phi = math.radians(rod.azimuth_deg)
+                sign = 1
+            else:
+                sign = 1 if rod.direction == "+3" else -1
+                r = float(sign * p0[2])
+                h = 0.0
+                phi = 0.0
+            frames.append(RodFrame(
+                index=i, rod=rod, root_position=p0, direction=e, r=r, h=h, phi=phi, sign=sign,
+                epsilon=rod.bending_stiffness / (self.spin_rate ** 2 * mu * l ** 4),
+                rho=r / l, tip_mass_ratio=rod.tip_mass / (mu * l)))
+        return tuple(frames)
+
+    def replace(self, **changes) -> "System":
+        """A copy with some fields changed (validated again)."""
+        return dataclasses.replace(self, **changes)
+
+    # -- validation -------------------------------------------------------------
+
+    def _check_equilibrium(self):
+        mp = self.mass_properties
+        J = mp.inertia
+        scale = max(np.abs(np.diag(J)))
+        for key, value in (("I13", J[0, 2]), ("I23", J[1, 2])):
+            if abs(value) > GEOMETRY_RTOL * scale:
+                raise ConfigError(
+                    "rods", f"axis 3 is not a principal axis of the composite body ({key} = {value:.6g} kg m^2, "
+                    f"principal moments of order {scale:.6g}): steady spin about axis 3 is not an "
+                    "equilibrium; arrange rod heights and azimuths symmetrically")
+        for fr in self.rod_frames:
+            p0, e = fr.root_position, fr.direction
+            if fr.rod.kind == RADIAL:
+                lateral = p0[:2] - (p0 @ e) * e[:2]
+                what = "does not point away from the composite spin axis"
+            else:
+                lateral = p0[:2]
+                what = "is not on the composite spin axis"
+            offset = float(np.hypot(*lateral))
+            if offset > GEOMETRY_RTOL * max(fr.rod.length, abs(fr.r), 1.0):
+                raise ConfigError(
+                    f"rods[{fr.index}]", f"{what}: the composite centre of mass lies {offset:.6g} m off its "
+                    "line, so the centrifugal field would bend it at steady spin and the straight "
+                    "rod is not an equilibrium")
+
+
+def rod_direction(rod: Rod) -> np.ndarray:
+    """Unit vector from root to tip in body axes, shape (3,)."""
+    if rod.kind == RADIAL:
+        phi = math.radians(rod.azimuth_deg)
+        e = np.array([math.cos(phi), math.sin(phi), 0.0])
+        e[np.abs(e) < 1e-15] = 0.0  # exact zeros at multiples of 90 degrees
+        return e
+    return np.array([0.0, 0.0, 1.0 if rod.direction == "+3" else -1.0])
+
+
+def rod_root_in_hub_frame(rod: Rod) -> np.ndarray:
+    """Root point relative to the central body's centre of mass, m, shape (3,)."""
+    if rod.kind == RADIAL:
+        return rod.root * rod_direction(rod) + np.array([0.0, 0.0, rod.height])
+    return np.array([0.0, 0.0, rod.root])
