@@ -119,7 +119,7 @@ def build_parser() -> argparse.ArgumentParser:
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:
-            if exc.name == name:
+            if exc.name and name.startswith(exc.name):  # that model has no commands yet
                 continue
             raise
         module.register(sub)

@@ -38,9 +38,10 @@ def test_check_human_table(capsys):
     assert "valid" in out and "epsilon" in out and "rotor momentum 150" in out
 
 
-def test_console_script_runs():
+def test_console_script_runs(tmp_path):
+    # run outside the checkout, so that the installed package is the one imported
     res = subprocess.run([sys.executable, "-m", "spinstab", "check", str(EXAMPLES / "axial_booms.toml")],
-                         capture_output=True, text=True)
+                         capture_output=True, text=True, cwd=tmp_path)
     assert res.returncode == 0, res.stderr
 
 
