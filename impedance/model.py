@@ -1,0 +1,244 @@
+"""Assembly of Kulla's impedance matrix A(s) (eq. 1, 2) and the zero-frequency stability test.
+
+``A(s) v = f`` with v = (Omega1, Omega2, Omega3~, c1, c2, c3) the body-frame
+angular-velocity perturbation (rad/s) and the velocity (m/s) of the body
+point at the composite centre of mass, and f = (M1, M2, M3, K1, K2, K3) the
+external moments about the composite centre of mass (N m) and forces (N) on
+the hub, body components; s is the Laplace variable in the body frame
+(rad/s). The mobility is A(s)^-1.
+
+``A = A_rig + A_rot + sum A_rad + sum A_axi``: the rigid composite (every rod
+as a rigid line and every tip mass included, eq. 24 generalised to I12), the
+rotors (eq. 25), and the elastic parts of the rods (eq. 18 rotated by eq. 21,
+and eq. 20a).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import NumericalError
+from ..system import RADIAL, System
+from .axial import axial_impedance, cantilever_eigenvalues
+from .radial import RadialRodSolver, radial_impedance
+
+#: Active degrees of freedom (indices into the six) for free and fixed translation.
+DOFS = {"free": (0, 1, 2, 3, 4, 5), "fixed": (0, 1, 2)}
+NAMES_V = ("Omega1", "Omega2", "Omega3", "c1", "c2", "c3")
+NAMES_F = ("M1", "M2", "M3", "K1", "K2", "K3")
+_J2T = np.array([[0.0, -1.0], [1.0, 0.0]])
+
+
+def rigid_impedance(system: System, s) -> np.ndarray:
+    """A_rig (Kulla eq. 24) of the rigid composite, extended to I12.
+
+    Linearised Euler equations ``J Omega' + Omega x J Omega`` about
+    Omega = (0, 0, W) with the composite tensor J (J13 = J23 = 0) and
+    ``M (c' + Omega x c)`` for the centre of mass.
+
+    Returns
+    -------
+    ndarray, complex, shape np.shape(s) + (6, 6)
+    """
+    s = np.asarray(s, dtype=complex)
+    W = system.spin_rate
+    J = system.mass_properties.inertia
+    M = system.mass_properties.mass
+    I1, I2, I3, I12 = J[0, 0], J[1, 1], J[2, 2], J[0, 1]
+    A = np.zeros(s.shape + (6, 6), dtype=complex)
+    A[..., 0, 0] = s * I1 - W * I12
+    A[..., 0, 1] = s * I12 + W * (I3 - I2)
+    A[..., 1, 0] = s * I12 - W * (I3 - I1)
+    A[..., 1, 1] = s * I2 + W * I12
+    A[..., 2, 2] = s * I3
+    A[..., 3, 3] = A[..., 4, 4] = A[..., 5, 5] = s * M
+    A[..., 3, 4] = -W * M
+    A[..., 4, 3] = W * M
+    return A
+
+
+def rotor_impedance(system: System) -> np.ndarray:
+    """A_rot (Kulla eq. 25): the gyroscopic term of the rotors' relative momentum R.
+
+    Returns
+    -------
+    ndarray, shape (6, 6), N m s
+    """
+    A = np.zeros((6, 6))
+    A[0, 1] = system.rotor_momentum
+    A[1, 0] = -system.rotor_momentum
+    return A
+
+
+def azimuth_transform(phi: float) -> np.ndarray:
+    """T of eq. 21 for a rod at azimuth phi (rad): body = T @ rod-frame components, (6, 6)."""
+    c, s = np.cos(phi), np.sin(phi)
+    R = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]])
+    T = np.zeros((6, 6))
+    T[:3, :3] = R
+    T[3:, 3:] = R
+    return T
+
+
+class ImpedanceModel:
+    """Kulla's exact model of one :class:`~spinstab.system.System`.
+
+    Rod solvers (and their spectral operators) are built once and reused for
+    every s, so repeated evaluations (root finding, sweeps) are cheap.
+
+    Parameters
+    ----------
+    system : System
+    """
+
+    def __init__(self, system: System):
+        self.system = system
+        self.W = system.spin_rate
+        self.dofs = DOFS[system.translation]
+        self._rods = []
+        for fr in system.rod_frames:
+            rod = fr.rod
+            mass = rod.mass + rod.tip_mass
+            if rod.kind == RADIAL:
+                solver = RadialRodSolver(fr.epsilon, fr.rho, fr.tip_mass_ratio, rod.damping * self.W)
+                self._rods.append(("radial", fr, solver, mass, azimuth_transform(fr.phi)))
+            else:
+                self._rods.append(("axial", fr, None, mass, None))
+        self._rot = rotor_impedance(system)
+
+    # -- matrices -----------------------------------------------------------------
+
+    def rod_impedance(self, index: int, s) -> np.ndarray:
+        """Elastic impedance of rod ``index`` in body axes, shape np.shape(s) + (6, 6)."""
+        kind, fr, solver, mass, T = self._rods[index]
+        s = np.asarray(s, dtype=complex)
+        rod = fr.rod
+        if kind == "radial":
+            p = s / self.W
+            A = radial_impedance(solver.z_integrals(p), p, mass, rod.length, fr.h, self.W)
+            return T @ A @ T.T
+        return axial_impedance(s, self.W, fr.epsilon, fr.rho, fr.tip_mass_ratio, rod.damping, mass,
+                               rod.length, fr.sign)
+
+    def matrix(self, s) -> np.ndarray:
+        """The full 6x6 A(s) (free-translation form), shape np.shape(s) + (6, 6)."""
+        s = np.asarray(s, dtype=complex)
+        A = rigid_impedance(self.system, s) + self._rot
+        for i in range(len(self._rods)):
+            A = A + self.rod_impedance(i, s)
+        return A
+
+    def active(self, s) -> np.ndarray:
+        """A(s) on the active degrees of freedom (6 free, 3 fixed translation)."""
+        A = self.matrix(s)
+        idx = np.array(self.dofs)
+        return A[..., idx[:, None], idx[None, :]]
+
+    # -- zero frequency ---------------------------------------------------------------
+
+    def margin_matrix(self) -> np.ndarray:
+        """K (physics.md), kg m^2, shape (2, 2), from A(0).
+
+        A(0) restricted to (Omega1, Omega2) after eliminating (c1, c2) (free
+        translation) equals W [[0, 1], [-1, 0]] K: the transverse moments of
+        a spin vector tilted by (t1, t2) = (Omega1, Omega2)/W held fixed in
+        the body. (Omega3~ and c3 have zero rows and columns at s = 0.)
+        """
+        A0 = self.matrix(0.0)
+        rot, tr = [0, 1], [3, 4]
+        S = A0[np.ix_(rot, rot)]
+        if self.system.translation == "free":
+            S = S - A0[np.ix_(rot, tr)] @ np.linalg.solve(A0[np.ix_(tr, tr)], A0[np.ix_(tr, rot)])
+        K = _J2T @ S / self.W
+        if np.abs(K.imag).max() > 1e-9 * np.abs(K).max():
+            raise NumericalError(f"A(0) is not real: imaginary part {np.abs(K.imag).max():.3g} kg m^2")
+        K = K.real
+        asym = abs(K[0, 1] - K[1, 0])
+        if asym > 1e-9 * np.abs(K).max():
+            raise NumericalError(f"margin matrix not symmetric (|K12 - K21| = {asym:.3g} kg m^2)")
+        return 0.5 * (K + K.T)
+
+    def supercritical_rods(self) -> list:
+        """Indices of axial rods spinning at or above their first non-rotating bending frequency."""
+        out = []
+        for kind, fr, _, _, _ in self._rods:
+            if kind == "axial":
+                lam1 = cantilever_eigenvalues(fr.tip_mass_ratio, 1)[0]
+                if fr.epsilon * lam1 ** 4 <= 1.0:
+                    out.append(fr.index)
+        return out
+
+
+@dataclass
+class StabilityResult:
+    """Zero-frequency stability verdict (Kulla's criterion, with the supercritical-rod test).
+
+    Attributes
+    ----------
+    stable : bool
+        K positive definite and no axial rod supercritical: stable with any
+        internal damping.
+    margin : float
+        Smallest eigenvalue of K, kg m^2 (negative: unstable).
+    margin_matrix : ndarray, shape (2, 2)
+        K, kg m^2.
+    supercritical_rods : list of int
+    """
+
+    stable: bool
+    margin: float
+    margin_matrix: np.ndarray
+    supercritical_rods: list = field(default_factory=list)
+    method: str = "impedance"
+
+    def to_dict(self) -> dict:
+        return {"method": self.method, "stable": bool(self.stable), "margin": float(self.margin),
+                "margin_matrix": np.asarray(self.margin_matrix).tolist(),
+                "supercritical_rods": list(self.supercritical_rods)}
+
+
+def impedance_matrix(system: System, s) -> np.ndarray:
+    """Kulla's 6x6 impedance matrix A(s) (eq. 1, 2).
+
+    Parameters
+    ----------
+    system : System
+    s : complex or array_like of complex
+        Laplace variable, rad/s, body frame (s = j omega on the frequency axis).
+
+    Returns
+    -------
+    ndarray, complex, shape np.shape(s) + (6, 6)
+        Rows (M1, M2, M3 in N m; K1, K2, K3 in N), columns (Omega1, Omega2,
+        Omega3~ in rad/s; c1, c2, c3 in m/s). Always the free-translation
+        form; with translation = "fixed" only ``A[..., :3, :3]`` applies.
+    """
+    return ImpedanceModel(system).matrix(s)
+
+
+def margin_matrix(system: System) -> np.ndarray:
+    """The 2x2 margin matrix K of physics.md, kg m^2 (see :meth:`ImpedanceModel.margin_matrix`)."""
+    return ImpedanceModel(system).margin_matrix()
+
+
+def stability(system: System, model: ImpedanceModel | None = None) -> StabilityResult:
+    """Stability with internal damping: K > 0 (eq. 26-28 generalised) and no supercritical rod.
+
+    Parameters
+    ----------
+    system : System
+    model : ImpedanceModel, optional
+        Reuse an existing model of the same system.
+
+    Returns
+    -------
+    StabilityResult
+    """
+    model = model or ImpedanceModel(system)
+    K = model.margin_matrix()
+    margin = float(np.linalg.eigvalsh(K)[0])
+    sup = model.supercritical_rods()
+    return StabilityResult(stable=bool(margin > 0 and not sup), margin=margin, margin_matrix=K,
+                           supercritical_rods=sup)

@@ -1,0 +1,326 @@
+"""Radial rods: the spatial equations (Kulla eq. 9a, 9b) and their impedance (eq. 13, 17, 18).
+
+Dimensionless form (x = s/l in [0, 1], deflections v, w in units of l,
+``c = s^2/W^2 - 1`` in the equatorial plane and ``c = s^2/W^2`` in the
+meridian plane, ``eps~ = eps (1 + tau s)`` with the Kelvin-Voigt retardation
+time tau)::
+
+    eps~ y'''' - T(x) y'' + (rho + x) y' + c y = F(x)            (eq. 9a/9b)
+    T(x) = rho (1 - x) + (1 - x^2)/2 + beta (1 + rho)             (tension / (mu l^2 W^2))
+    y(0) = y'(0) = y''(1) = 0                                     (eq. 15)
+    eps~ y'''(1) - beta (1 + rho) y'(1) - beta c y(1) = -beta F(1)  (tip mass, beta = m/(mu l))
+
+The normalised solutions y* (F = 1) and y** (F = rho + x) give the
+deflection integrals of eq. 17, mass-weighted with the tip mass,
+``<f> = (int_0^1 f dx + beta f(1)) / (1 + beta)``::
+
+    Z1 = <v*>, Z2 = <v**>, Z3 = <(rho+x) v*>, Z4 = <(rho+x) v**>, Z5..Z8 likewise for w.
+
+They are computed by the ultraspherical spectral method
+(:mod:`.ultraspherical`) with an adaptive number of coefficients n: n is
+accepted when the integrals with n and 2n coefficients agree to
+:data:`TAIL_TOLERANCE`, else doubled, up to :data:`MAX_COEFFICIENTS` (then
+:class:`~spinstab.errors.NumericalError`: eps below about
+:data:`MIN_EPSILON` is refused rather than answered wrongly).
+See DERIVATION.md for eq. 18, which the scan lacks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+import scipy.linalg
+
+from ..errors import NumericalError
+from . import ultraspherical as us
+
+#: Largest number of Chebyshev coefficients per solve. The root boundary
+#: layer of width ~ sqrt(eps / T(0)) needs roughly 30 / (eps / T(0))^(1/4)
+#: coefficients; 2048 resolves eps down to about 1e-9.
+MAX_COEFFICIENTS = 2048
+#: Smallest eps the solver is documented to resolve (2048 coefficients).
+MIN_EPSILON = 1e-8
+#: Agreement required between the integrals with n and 2n coefficients
+#: (relative to max(|Z|, 1 / (1 + |s/W|^2))).
+TAIL_TOLERANCE = 1e-13
+
+
+class RadialRodSolver:
+    """Spectral solver of eq. 9a/9b for one radial rod.
+
+    Parameters
+    ----------
+    epsilon : float
+        EI / (W^2 mu l^4).
+    rho : float
+        r / l (signed).
+    beta : float
+        Tip-mass ratio m / (mu l).
+    tau_w : float
+        Retardation time times spin rate, tau W (dimensionless), >= 0.
+
+    Notes
+    -----
+    All methods take the dimensionless Laplace variable ``p = s / W``.
+    Operators are cached per number of coefficients.
+    """
+
+    def __init__(self, epsilon: float, rho: float, beta: float, tau_w: float = 0.0):
+        self.epsilon = float(epsilon)
+        self.rho = float(rho)
+        self.beta = float(beta)
+        self.tau_w = float(tau_w)
+        self._ops = {}
+        self._verified = {}
+        t0 = rho + 0.5 + beta * (1.0 + rho)
+        if t0 <= 0:
+            raise NumericalError(f"radial rod with rho = {rho:g}, tip ratio {beta:g} has no tension "
+                                 "at its root (it points towards the spin axis); not covered by the theory")
+        # first guess of the coefficient count from the boundary-layer width
+        self._n_guess = int(min(MAX_COEFFICIENTS, max(32, 2 ** np.ceil(np.log2(
+            24 + 4 * (t0 / self.epsilon) ** 0.25)))))
+
+    # -- operators ------------------------------------------------------------
+
+    def _operators(self, n: int):
+        ops = self._ops.get(n)
+        if ops is not None:
+            return ops
+        rho, beta = self.rho, self.beta
+        S = us.conversion_chain(0, 4, n)
+        # T(x) = (rho + 1/2 + beta (1 + rho)) - rho x - x^2/2
+        tension = [rho + 0.5 + beta * (1 + rho), -rho, -0.5]
+        P = us.derivative(4, n).toarray()
+        Q = (-us.conversion_chain(2, 4, n) @ us.multiplication(2, n, tension) @ us.derivative(2, n)
+             + us.conversion_chain(1, 4, n) @ us.multiplication(1, n, [rho, 1.0]) @ us.derivative(1, n)).toarray()
+        R = S.toarray()
+        left, right = us.boundary_rows(n)
+        # rows 0..3: v(0) = 0, v'(0) = 0, v''(1) = 0, tip condition; then the ODE's first n-4 C^(4) rows
+        P = np.vstack([np.zeros((3, n)), right[3], P[: n - 4]])
+        Q = np.vstack([left[0], left[1], right[2], -beta * (1 + rho) * right[1], Q[: n - 4]])
+        R = np.vstack([np.zeros((3, n)), -beta * right[0], R[: n - 4]])
+        scale = np.ones(n)
+        scale[:4] = 1.0 / np.maximum(np.abs(np.vstack([left[0], left[1], right[2], right[3]])).max(axis=1), 1.0)
+        P *= scale[:, None]
+        Q *= scale[:, None]
+        R *= scale[:, None]
+        # right-hand sides for F = 1 and F = rho + x
+        f = np.zeros((n, 2))
+        f[:, 0] = us.chebyshev_coefficients_of_polynomial([1.0], n)
+        f[:, 1] = us.chebyshev_coefficients_of_polynomial([rho, 1.0], n)
+        rhs = np.zeros((n, 2))
+        rhs[3] = -beta * np.array([1.0, 1.0 + rho]) * scale[3]
+        rhs[4:] = (S @ f)[: n - 4]
+        # mass-weighted functionals <y> and <(rho + x) y>
+        w = us.integration_weights(n)
+        g0 = (w + beta * right[0]) / (1 + beta)
+        g1 = (us.multiplication(0, n, [rho, 1.0]).T @ w + beta * (1 + rho) * right[0]) / (1 + beta)
+        ops = (P, Q, R, rhs, np.vstack([g0, g1]))
+        self._ops[n] = ops
+        return ops
+
+    def _matrices(self, n, p, shift):
+        P, Q, R, _, _ = self._operators(n)
+        eps_t = self.epsilon * (1.0 + self.tau_w * p)
+        c = p * p - shift
+        return eps_t[:, None, None] * P + Q + c[:, None, None] * R
+
+    # -- solutions -------------------------------------------------------------
+
+    def _solve_n(self, n, p, shift):
+        _, _, _, rhs, g = self._operators(n)
+        L = self._matrices(n, p, shift)
+        a = np.linalg.solve(L, np.broadcast_to(rhs, L.shape[:-1] + (2,)))
+        if not np.all(np.isfinite(a)):
+            bad = p[~np.isfinite(a).all(axis=(1, 2))][:3] * 1.0
+            raise NumericalError(f"radial rod solve gave a non-finite result (eps = {self.epsilon:g}, "
+                                 f"rho = {self.rho:g}, n = {n}) at s/W = {bad}: a decoupled rod frequency "
+                                 "(a pole of A)?")
+        return a, g
+
+    def _solve(self, p, shift):
+        """Coefficients (len(p), n, 2) of y*, y** for one plane, and n.
+
+        The number of coefficients n is accepted when the mass-weighted
+        integrals computed with n and 2n agree to :data:`TAIL_TOLERANCE`
+        (relative); the accepted n is remembered for |s/W| up to the largest
+        value verified, and the 2n solution is returned.
+        """
+        pmax = float(np.abs(p).max()) if p.size else 0.0
+        key = (shift,)
+        for pm, n in self._verified.get(key, ()):
+            if pmax <= pm:
+                return self._solve_n(n, p, shift)[0], n
+        n = self._n_guess
+        a, g = self._solve_n(n, p, shift)
+        while True:
+            if 2 * n > MAX_COEFFICIENTS:
+                raise NumericalError(
+                    f"radial rod not resolved with {n} Chebyshev coefficients (eps = {self.epsilon:.3g}, "
+                    f"rho = {self.rho:g}, largest |s/W| = {pmax:.3g}): the root boundary layer "
+                    "(width ~ sqrt(eps)) or the frequency is beyond the resolved range. "
+                    f"eps >= {MIN_EPSILON:g} is supported")
+            a2, g2 = self._solve_n(2 * n, p, shift)
+            z1, z2 = g @ a, g2 @ a2  # (len(p), 2 functionals, 2 solutions)
+            # relative to |Z|, but never finer than the rigid-rod scale 1/(1 + |s/W|^2): for a
+            # stiff rod (Z ~ 1/eps) the elastic part is then resolved far below what it adds
+            # to A next to the rigid-rod terms, and round-off (~ 1e-16 eps relative in Z) is
+            # not chased
+            zscale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
+            if np.all(np.abs(z1 - z2) <= TAIL_TOLERANCE * zscale):
+                self._verified.setdefault(key, []).append((pmax, n))
+                self._verified[key].sort()
+                self._n_guess = n
+                return a2, 2 * n
+            n, a, g = 2 * n, a2, g2
+
+    def z_integrals(self, p) -> np.ndarray:
+        """Deflection integrals Z1..Z8 (eq. 17 with tip mass) at p = s/W.
+
+        Parameters
+        ----------
+        p : complex or array_like of complex
+            Dimensionless Laplace variable s / W.
+
+        Returns
+        -------
+        ndarray, complex, shape np.shape(p) + (8,)
+        """
+        p = np.asarray(p, dtype=complex)
+        flat = p.reshape(-1)
+        out = np.empty((flat.size, 8), dtype=complex)
+        for plane, shift in ((0, 1.0), (1, 0.0)):
+            a, n = self._solve(flat, shift)
+            g = self._operators(n)[4]
+            # (<y*>, <y**>, <(rho+x) y*>, <(rho+x) y**>)
+            out[:, 4 * plane + 0] = a[:, :, 0] @ g[0]
+            out[:, 4 * plane + 1] = a[:, :, 1] @ g[0]
+            out[:, 4 * plane + 2] = a[:, :, 0] @ g[1]
+            out[:, 4 * plane + 3] = a[:, :, 1] @ g[1]
+        return out.reshape(p.shape + (8,))
+
+    def deflections(self, p, x, plane: str = "equatorial") -> np.ndarray:
+        """Normalised deflections (y*, y**) at points x in [0, 1], shape (len(x), 2).
+
+        Parameters
+        ----------
+        p : complex
+            s / W.
+        x : array_like of float
+        plane : {"equatorial", "meridian"}
+        """
+        shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
+        a, _ = self._solve(np.array([complex(p)]), shift)
+        return np.stack([us.evaluate(a[0, :, 0], x), us.evaluate(a[0, :, 1], x)], axis=-1)
+
+    # -- decoupled frequencies -----------------------------------------------------
+
+    def decoupled(self, plane: str, count: int = 3) -> np.ndarray:
+        """Lowest ``count`` undamped decoupled frequencies omega / W (the poles of A).
+
+        Rod clamped to a hub spinning at W about an inertially fixed axis;
+        meridian plane = flapwise (out of plane), equatorial = in-plane.
+
+        Returns
+        -------
+        ndarray of float, shape (count,)
+            omega / W, ascending. An equatorial frequency may be imaginary
+            (statically unstable rod): then a NumericalError is raised.
+        """
+        shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
+        n = max(self._solve(np.zeros(1, complex), shift)[1], 48)
+        P, Q, R, _, _ = self._operators(n)
+
+        def pencil(nu):
+            # eps^-1 L at (omega/W)^2 = nu eps, i.e. omega^2 mu l^4/EI = nu; the three
+            # homogeneous boundary rows (in Q) are left unscaled
+            M = P + (Q - shift * R) / self.epsilon - nu * R
+            M[:3] = Q[:3]
+            return M
+
+        # 1. estimates: eigenvalues of pencil(0)^-1 R are 1/nu. (QZ on the singular pencil
+        #    itself loses the low modes to the spurious infinite ones.)
+        inv = scipy.linalg.eigvals(np.linalg.solve(pencil(0.0), R))
+        nu = 1.0 / inv[np.abs(inv) > 1e-300]
+        nu = np.sort(nu[(nu.real > 0) & (np.abs(nu.imag) <= 1e-6 * np.abs(nu))].real)[:count]
+        if len(nu) < count:
+            raise NumericalError(f"radial rod: only {len(nu)} of {count} decoupled frequencies found "
+                                 f"(eps = {self.epsilon:g}, rho = {self.rho:g}, n = {n})")
+        # 2. refine each to machine precision: secant iteration on the reciprocal of a
+        #    generic response u^T pencil(nu)^-1 b, which has a simple zero at each
+        #    eigenvalue (the BVP solves are accurate where the eigensolver is not)
+        rng = np.random.default_rng(12345)
+        u, b = rng.standard_normal(n), rng.standard_normal(n)
+        b[:3] = 0.0
+
+        def q(x):
+            return 1.0 / (u @ np.linalg.solve(pencil(x), b))
+
+        for i, x1 in enumerate(nu):
+            x0 = x1 * (1 - 1e-7)
+            f0, f1 = q(x0), q(x1)
+            for _ in range(30):
+                if f1 == f0:
+                    break
+                x0, x1 = x1, x1 - f1 * (x1 - x0) / (f1 - f0)
+                f0, f1 = f1, q(x1)
+                if abs(x1 - x0) <= 1e-15 * abs(x1):
+                    break
+            nu[i] = x1
+        return np.sqrt(nu * self.epsilon)
+
+
+def radial_impedance(Z, p, mass: float, length: float, h: float, spin_rate: float) -> np.ndarray:
+    """Impedance of a radial rod along body axis 1 (Kulla eq. 18, with tip mass).
+
+    Only the elastic part: the rod as a rigid line is part of the composite
+    rigid body (A_rig).
+
+    Parameters
+    ----------
+    Z : ndarray, shape (..., 8)
+        Z1..Z8 at p (:meth:`RadialRodSolver.z_integrals`).
+    p : complex or ndarray, shape (...)
+        s / W.
+    mass : float
+        mu l + m, kg.
+    length : float
+        l, m.
+    h : float
+        Height of the root above the composite equatorial plane, m.
+    spin_rate : float
+        W, rad/s.
+
+    Returns
+    -------
+    ndarray, complex, shape (..., 6, 6)
+        Rows (M1, M2, M3, K1, K2, K3) in N m and N, columns (Omega1, Omega2,
+        Omega3~, c1, c2, c3) in rad/s and m/s.
+    """
+    p = np.asarray(p, dtype=complex)
+    Z = np.asarray(Z)
+    W, l = spin_rate, length
+    z = [Z[..., k] for k in range(8)]
+    zero = np.zeros_like(p)
+    # s = p W. Row vectors of <v>, <(rho+x) v>, <w>, <(rho+x) w> over the six velocities
+    # (a_v = -[-s h O1 + W h O2 + W c1 + s c2] / (W^2 l), b_v = -s O3 / W^2,
+    #  a_w = -s c3 / (W^2 l), b_w = -(W O1 - s O2) / W^2).
+    def v_row(za, zb):
+        return np.stack([za * p * h / (W * l), -za * h / (W * l), -zb * p / W, -za / (W * l),
+                         -za * p / (W * l), zero], axis=-1)
+
+    def w_row(za, zb):
+        return np.stack([-zb / W, zb * p / W, zero, zero, zero, -za * p / (W * l)], axis=-1)
+
+    v0, v1 = v_row(z[0], z[1]), v_row(z[2], z[3])
+    w0, w1 = w_row(z[4], z[5]), w_row(z[6], z[7])
+    pe = p[..., None]
+    W2 = W * W
+    rows = [
+        mass * l * h * W2 * (1 - pe * pe) * v0,                                  # M1, eq. 13a
+        -mass * l * l * W2 * (pe * pe + 1) * w1 - 2 * mass * l * h * W2 * pe * v0,  # M2, eq. 13b
+        mass * l * l * W2 * pe * pe * v1,                                        # M3, eq. 13c
+        -2 * mass * l * W2 * pe * v0,                                            # K1, eq. 13d
+        mass * l * W2 * (pe * pe - 1) * v0,                                      # K2, eq. 13e
+        mass * l * W2 * pe * pe * w0,                                            # K3, eq. 13f
+    ]
+    return np.stack(rows, axis=-2)
