@@ -19,3 +19,8 @@ from .model import ModalModel, NutationResult, StabilityResult
 from .shapes import BASES
 
 __all__ = ["ModalModel", "NutationResult", "StabilityResult", "BASES"]
+from .truncation import (ConvergenceResult, FalseStabilityResult, LimitResult, convergence,
+                         critical_values, exact_critical_values, false_stability)
+
+__all__ += ["ConvergenceResult", "FalseStabilityResult", "LimitResult", "convergence",
+            "critical_values", "exact_critical_values", "false_stability"]

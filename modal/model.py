@@ -53,6 +53,11 @@ def skew(a) -> np.ndarray:
 
 
 SE3 = skew(E3)
+
+
+def _cross(a, b) -> np.ndarray:
+    """Cross product of two 3-vectors (np.cross is slow for single vectors)."""
+    return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
 #: Maps (A(0)[0:2, 0:2]) to the margin matrix: K = P A0 / W (physics.md).
 _P = np.array([[0.0, -1.0], [1.0, 0.0]])
 
@@ -243,7 +248,7 @@ class ModalModel:
             radial = rod.kind == RADIAL
             e, p0 = np.asarray(fr.direction, float), np.asarray(fr.root_position, float)
             if radial:
-                dirs = np.array([np.cross(E3, e), E3])
+                dirs = np.array([_cross(E3, e), E3])
                 planes = ("v", "w")
             else:
                 dirs = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0]])
@@ -262,13 +267,13 @@ class ModalModel:
                 b = dirs[p]
                 names_q += [f"rod{k}.{planes[p]}{i + 1}" for i in range(N)]
                 S[sl[p]] = np.outer(a, b)
-                L[sl[p]] = np.outer(a, np.cross(p0, b)) + np.outer(c, np.cross(e, b))
+                L[sl[p]] = np.outer(a, _cross(p0, b)) + np.outer(c, _cross(e, b))
                 Jv[sl[p]] = (np.outer(a, 2 * (p0 @ b) * E3 - p0[2] * b - b[2] * p0)
                              + np.outer(c, -e[2] * b - b[2] * e))
                 for pp in range(2):
                     bb = dirs[pp]
                     dot, dotp = b @ bb, b[:2] @ bb[:2]
-                    gyro = E3 @ np.cross(b, bb)
+                    gyro = E3 @ _cross(b, bb)
                     blk = np.s_[sl[p], sl[pp]]
                     Mqq[blk] = dot * Mr
                     Kel[blk] = dot * Ke
@@ -690,10 +695,25 @@ class ModalModel:
         results = []
         for j in choices:
             s0 = ev[j]
+            starts = []
             if abs(s0.imag) <= 1e-9 * max(abs(s0), 1e-300):
-                s0 = complex(s0.real, 0.0)
-            s, bound, x, it = self.refine_root(s0)
-            results.append((s, bound, x, it, j))
+                # a real estimate: a genuine real root (unsymmetric hub beyond the
+                # limit), or a complex root the plain eigenvalues misplaced
+                starts.append((complex(s0.real, 0.0), 20))
+                starts.append((complex(s0.real, abs(s0)), 60))
+            else:
+                starts.append((s0, 60))
+            last_err = None
+            for start, maxit in starts:
+                try:
+                    s, bound, x, it = self.refine_root(start, maxiter=maxit)
+                except NumericalError as err:
+                    last_err = err
+                    continue
+                results.append((s, bound, x, it, j))
+                break
+            else:
+                raise last_err
         s, bound, x, it, j = max(results, key=lambda r: r[0].real)
         if s.imag < 0:
             s, x = s.conjugate(), x.conjugate()
