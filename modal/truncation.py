@@ -141,15 +141,18 @@ def _check_range(path, lo, hi, samples):
         raise ConfigError("samples", f"must be an integer >= 3, got {samples!r}")
 
 
-def stability_boundaries(indicators, lo: float, hi: float, samples: int = DEFAULT_SAMPLES,
+def stability_boundaries(margin, rods, lo: float, hi: float, samples: int = DEFAULT_SAMPLES,
                          rtol: float = BOUNDARY_RTOL):
-    """Locate where ``g1 > 0 and g2 > 0`` changes along [lo, hi].
+    """Locate where ``margin(p) > 0 and rods(p) > 0`` changes along [lo, hi].
 
     Parameters
     ----------
-    indicators : callable
-        ``p -> (g1, g2)``; g1 the margin (continuous except where g2 = 0),
-        g2 the rods' static indicator (continuous).
+    margin : callable
+        ``p -> g1``, the smallest eigenvalue of the margin matrix (continuous
+        except at the rods' static limits, where it has a pole).
+    rods : callable
+        ``p -> g2``, the rods' static indicator (continuous; < 0:
+        supercritical rod).
     lo, hi : float
     samples : int
         Scan points (geometric when lo > 0 and hi / lo >= 4).
@@ -163,50 +166,51 @@ def stability_boundaries(indicators, lo: float, hi: float, samples: int = DEFAUL
     stable_intervals : list of [float, float]
     """
     grid = _grid(lo, hi, samples)
-    vals = [indicators(p) for p in grid]
-    g1 = np.array([v[0] for v in vals])
-    g2 = np.array([v[1] for v in vals])
+    g1 = np.array([margin(p) for p in grid])
+    g2 = np.array([rods(p) for p in grid])
     roots = []
 
     def brent(fun, a, b):
         return scipy.optimize.brentq(fun, a, b, xtol=rtol * max(abs(a), abs(b), 1e-300),
                                      rtol=max(rtol, 4 * np.finfo(float).eps), maxiter=200)
 
+    def margin_beside(r, side):
+        """The margin just beside a pole at r (side = +1 or -1)."""
+        delta = 1e-7
+        while True:
+            try:
+                return r + side * delta * abs(r), margin(r + side * delta * abs(r))
+            except NumericalError:
+                delta *= 10
+                if delta > 1e-3:
+                    raise
+
     for i in range(len(grid) - 1):
         a, b = grid[i], grid[i + 1]
         if np.sign(g2[i]) != np.sign(g2[i + 1]):
-            r = brent(lambda p: indicators(p)[1], a, b)
+            r = brent(rods, a, b)
             roots.append((r, "supercritical"))
             # the margin may also change sign on either side of the rod boundary
-            for (u, gu), (v, gv) in (((a, g1[i]), (r, None)), ((r, None), (b, g1[i + 1]))):
-                eps_ = 1e-9 * max(abs(r), 1e-300)
-                if gu is None:
-                    u = r + eps_
-                    gu = indicators(u)[0]
-                if gv is None:
-                    v = r - eps_
-                    gv = indicators(v)[0]
-                if u < v and np.sign(gu) != np.sign(gv):
-                    roots.append((brent(lambda p: indicators(p)[0], u, v), "margin"))
+            (u1, v1), (u2, v2) = margin_beside(r, -1), margin_beside(r, +1)
+            for (x0, f0), (x1, f1) in (((a, g1[i]), (u1, v1)), ((u2, v2), (b, g1[i + 1]))):
+                if x0 < x1 and np.sign(f0) != np.sign(f1):
+                    roots.append((brent(margin, x0, x1), "margin"))
         elif np.sign(g1[i]) != np.sign(g1[i + 1]):
-            roots.append((brent(lambda p: indicators(p)[0], a, b), "margin"))
+            roots.append((brent(margin, a, b), "margin"))
     roots.sort()
 
     def verdict(p):
-        x1, x2 = indicators(p)
-        return x1 > 0 and x2 > 0
+        return margin(p) > 0 and rods(p) > 0
 
     pts = [lo] + [r for r, _ in roots] + [hi]
-    intervals, critical, kinds = [], [], []
     states = [verdict(0.5 * (pts[j] + pts[j + 1])) if pts[j + 1] > pts[j] else False
               for j in range(len(pts) - 1)]
+    intervals, critical, kinds = [], [], []
+    start = lo if states and states[0] else None
     for j, (r, kind) in enumerate(roots):
         if states[j] != states[j + 1]:
             critical.append(r)
             kinds.append(kind)
-    start = lo if states and states[0] else None
-    for j, (r, _) in enumerate(roots):
-        if states[j] != states[j + 1]:
             if states[j + 1]:
                 start = r
             else:
@@ -218,10 +222,9 @@ def stability_boundaries(indicators, lo: float, hi: float, samples: int = DEFAUL
 
 
 def _modal_indicators(system, path, modes, basis):
-    def ind(p):
-        m = ModalModel(set_parameter(system, path, p), modes, basis)
-        return m.stability().margin, m.rod_static_indicator()
-    return ind
+    def model(p):
+        return ModalModel(set_parameter(system, path, p), modes, basis)
+    return (lambda p: model(p).stability().margin), (lambda p: model(p).rod_static_indicator())
 
 
 def _axial_indicator(system: System) -> float:
@@ -236,15 +239,16 @@ def _axial_indicator(system: System) -> float:
 
 
 def _exact_indicators_fn(system, path):
-    def ind(p):
+    """(margin, rods) indicator functions of the exact model along ``path``."""
+    def margin(p):
         sp = set_parameter(system, path, p)
-        margin, rods = exact_indicators(sp)
-        g2 = _axial_indicator(sp)
-        if (g2 > 0) != (rods > 0):
+        value, rods = exact_indicators(sp)
+        if (_axial_indicator(sp) > 0) != (rods > 0):
             raise NumericalError(f"supercritical-rod rules disagree at {path} = {p:g}: exact model "
-                                 f"{'none' if rods > 0 else 'some'}, eps beta1^4 - 1 = {g2:g}")
-        return margin, g2
-    return ind
+                                 f"{'none' if rods > 0 else 'some'}, eps beta1^4 - 1 = "
+                                 f"{_axial_indicator(sp):g}")
+        return value
+    return margin, (lambda p: _axial_indicator(set_parameter(system, path, p)))
 
 
 def critical_values(system: System, path: str, lo: float, hi: float, modes: int = 4,
@@ -271,7 +275,7 @@ def critical_values(system: System, path: str, lo: float, hi: float, modes: int 
     modes, basis = _check_modes(modes), _check_basis(basis)
     get_parameter(system, path)  # validates the path
     _check_range(path, lo, hi, samples)
-    crit, kinds, ints = stability_boundaries(_modal_indicators(system, path, modes, basis),
+    crit, kinds, ints = stability_boundaries(*_modal_indicators(system, path, modes, basis),
                                              float(lo), float(hi), samples)
     return LimitResult(path, float(lo), float(hi), crit, kinds, ints, "modal", modes, basis)
 
@@ -281,7 +285,7 @@ def exact_critical_values(system: System, path: str, lo: float, hi: float,
     """Stability boundaries of the exact (impedance) model, same procedure and grid."""
     get_parameter(system, path)
     _check_range(path, lo, hi, samples)
-    crit, kinds, ints = stability_boundaries(_exact_indicators_fn(system, path), float(lo),
+    crit, kinds, ints = stability_boundaries(*_exact_indicators_fn(system, path), float(lo),
                                              float(hi), samples)
     return LimitResult(path, float(lo), float(hi), crit, kinds, ints, "impedance")
 
@@ -469,9 +473,9 @@ def convergence(system: System, quantity: str, modes=range(1, 17), bases=BASES,
             side[b] = bool(all(v >= exact - 1e-12 * abs(exact) for v in defined))
         elif quantity == "critical":
             # stable side: the N-mode boundary lies where the exact model is unstable
-            ind = _exact_indicators_fn(system, path)
-            side[b] = bool(all((lambda g: not (g[0] > 0 and g[1] > 0))(ind(v)) or abs(v - exact)
-                               <= 1e-9 * abs(exact) for v in defined))
+            g1, g2 = _exact_indicators_fn(system, path)
+            side[b] = bool(all(not (g1(v) > 0 and g2(v) > 0) or abs(v - exact) <= 1e-9 * abs(exact)
+                               for v in defined))
         else:
             side[b] = None
     return ConvergenceResult(quantity, modes, exact, values, errors, rates, mono, side,
