@@ -1,1 +1,29 @@
-"""Kulla's exact impedance model (frequency domain, no modal truncation)."""
+"""Kulla's exact impedance model (frequency domain, no modal truncation).
+
+Each rod is a black box whose 6x6 impedance at the hub is computed from its
+partial differential equations (radial rods: ultraspherical spectral
+solution of eq. 9 to ~1e-13; axial rods: closed form, eq. 20); the
+impedances of hub, rotors and rods add (eq. 1, 2), the natural frequencies
+are the zeros of det A and the stability limit is the zero body-frame
+nutation frequency, independent of damping.
+
+Public API (SI units; see each docstring):
+
+- :func:`impedance_matrix` (system, s) -> A(s), shape (..., 6, 6)
+- :func:`margin_matrix` (system) -> K, (2, 2) kg m^2
+- :func:`stability` (system) -> :class:`StabilityResult`
+- :func:`natural_frequencies` (system, max_frequency) -> :class:`FrequencyResult`
+- :func:`decoupled_frequencies` (system) -> poles per rod and plane
+- :func:`critical_values` (system, path, lo, hi) -> :class:`LimitResult`
+- :class:`ImpedanceModel`: the same, reusing the rod solvers
+"""
+
+from .limits import LimitResult, critical_values
+from .model import ImpedanceModel, StabilityResult, impedance_matrix, margin_matrix, stability
+from .roots import FrequencyResult, NutationMode, Root, decoupled_frequencies, natural_frequencies
+
+__all__ = [
+    "ImpedanceModel", "impedance_matrix", "margin_matrix", "stability", "StabilityResult",
+    "natural_frequencies", "decoupled_frequencies", "FrequencyResult", "NutationMode", "Root",
+    "critical_values", "LimitResult",
+]

@@ -91,10 +91,14 @@ class ImpedanceModel:
     Parameters
     ----------
     system : System
+    damping_scale : float
+        Multiplies every rod's retardation time (1: as configured; 0: the
+        undamped system, used to continue roots from the imaginary axis).
     """
 
-    def __init__(self, system: System):
+    def __init__(self, system: System, damping_scale: float = 1.0):
         self.system = system
+        self.damping_scale = float(damping_scale)
         self.W = system.spin_rate
         self.dofs = DOFS[system.translation]
         self._rods = []
@@ -102,7 +106,8 @@ class ImpedanceModel:
             rod = fr.rod
             mass = rod.mass + rod.tip_mass
             if rod.kind == RADIAL:
-                solver = RadialRodSolver(fr.epsilon, fr.rho, fr.tip_mass_ratio, rod.damping * self.W)
+                solver = RadialRodSolver(fr.epsilon, fr.rho, fr.tip_mass_ratio,
+                                         rod.damping * self.damping_scale * self.W)
                 self._rods.append(("radial", fr, solver, mass, azimuth_transform(fr.phi)))
             else:
                 self._rods.append(("axial", fr, None, mass, None))
@@ -119,20 +124,25 @@ class ImpedanceModel:
             p = s / self.W
             A = radial_impedance(solver.z_integrals(p), p, mass, rod.length, fr.h, self.W)
             return T @ A @ T.T
-        return axial_impedance(s, self.W, fr.epsilon, fr.rho, fr.tip_mass_ratio, rod.damping, mass,
-                               rod.length, fr.sign)
+        return axial_impedance(s, self.W, fr.epsilon, fr.rho, fr.tip_mass_ratio,
+                               rod.damping * self.damping_scale, mass, rod.length, fr.sign)
 
-    def matrix(self, s) -> np.ndarray:
-        """The full 6x6 A(s) (free-translation form), shape np.shape(s) + (6, 6)."""
+    def matrix(self, s, elastic_scale: float = 1.0) -> np.ndarray:
+        """The full 6x6 A(s) (free-translation form), shape np.shape(s) + (6, 6).
+
+        ``elastic_scale`` multiplies the rods' elastic parts (0: the rigid
+        composite; used to continue the nutation root from the rigid body).
+        """
         s = np.asarray(s, dtype=complex)
         A = rigid_impedance(self.system, s) + self._rot
-        for i in range(len(self._rods)):
-            A = A + self.rod_impedance(i, s)
+        if elastic_scale != 0.0:
+            for i in range(len(self._rods)):
+                A = A + elastic_scale * self.rod_impedance(i, s)
         return A
 
-    def active(self, s) -> np.ndarray:
+    def active(self, s, elastic_scale: float = 1.0) -> np.ndarray:
         """A(s) on the active degrees of freedom (6 free, 3 fixed translation)."""
-        A = self.matrix(s)
+        A = self.matrix(s, elastic_scale)
         idx = np.array(self.dofs)
         return A[..., idx[:, None], idx[None, :]]
 

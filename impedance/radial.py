@@ -27,6 +27,8 @@ See DERIVATION.md for eq. 18, which the scan lacks.
 
 from __future__ import annotations
 
+from functools import lru_cache
+
 import numpy as np
 import scipy.linalg
 
@@ -42,6 +44,8 @@ MIN_EPSILON = 1e-8
 #: Agreement required between the integrals with n and 2n coefficients
 #: (relative to max(|Z|, 1 / (1 + |s/W|^2))).
 TAIL_TOLERANCE = 1e-13
+#: Accepted instead when doubling n no longer reduces the difference (round-off).
+ROUNDOFF_FLOOR = 1e-11
 
 
 class RadialRodSolver:
@@ -69,7 +73,6 @@ class RadialRodSolver:
         self.rho = float(rho)
         self.beta = float(beta)
         self.tau_w = float(tau_w)
-        self._ops = {}
         self._verified = {}
         t0 = rho + 0.5 + beta * (1.0 + rho)
         if t0 <= 0:
@@ -82,41 +85,7 @@ class RadialRodSolver:
     # -- operators ------------------------------------------------------------
 
     def _operators(self, n: int):
-        ops = self._ops.get(n)
-        if ops is not None:
-            return ops
-        rho, beta = self.rho, self.beta
-        S = us.conversion_chain(0, 4, n)
-        # T(x) = (rho + 1/2 + beta (1 + rho)) - rho x - x^2/2
-        tension = [rho + 0.5 + beta * (1 + rho), -rho, -0.5]
-        P = us.derivative(4, n).toarray()
-        Q = (-us.conversion_chain(2, 4, n) @ us.multiplication(2, n, tension) @ us.derivative(2, n)
-             + us.conversion_chain(1, 4, n) @ us.multiplication(1, n, [rho, 1.0]) @ us.derivative(1, n)).toarray()
-        R = S.toarray()
-        left, right = us.boundary_rows(n)
-        # rows 0..3: v(0) = 0, v'(0) = 0, v''(1) = 0, tip condition; then the ODE's first n-4 C^(4) rows
-        P = np.vstack([np.zeros((3, n)), right[3], P[: n - 4]])
-        Q = np.vstack([left[0], left[1], right[2], -beta * (1 + rho) * right[1], Q[: n - 4]])
-        R = np.vstack([np.zeros((3, n)), -beta * right[0], R[: n - 4]])
-        scale = np.ones(n)
-        scale[:4] = 1.0 / np.maximum(np.abs(np.vstack([left[0], left[1], right[2], right[3]])).max(axis=1), 1.0)
-        P *= scale[:, None]
-        Q *= scale[:, None]
-        R *= scale[:, None]
-        # right-hand sides for F = 1 and F = rho + x
-        f = np.zeros((n, 2))
-        f[:, 0] = us.chebyshev_coefficients_of_polynomial([1.0], n)
-        f[:, 1] = us.chebyshev_coefficients_of_polynomial([rho, 1.0], n)
-        rhs = np.zeros((n, 2))
-        rhs[3] = -beta * np.array([1.0, 1.0 + rho]) * scale[3]
-        rhs[4:] = (S @ f)[: n - 4]
-        # mass-weighted functionals <y> and <(rho + x) y>
-        w = us.integration_weights(n)
-        g0 = (w + beta * right[0]) / (1 + beta)
-        g1 = (us.multiplication(0, n, [rho, 1.0]).T @ w + beta * (1 + rho) * right[0]) / (1 + beta)
-        ops = (P, Q, R, rhs, np.vstack([g0, g1]))
-        self._ops[n] = ops
-        return ops
+        return _operators(self.rho, self.beta, n)
 
     def _matrices(self, n, p, shift):
         P, Q, R, _, _ = self._operators(n)
@@ -128,8 +97,20 @@ class RadialRodSolver:
 
     def _solve_n(self, n, p, shift):
         _, _, _, rhs, g = self._operators(n)
-        L = self._matrices(n, p, shift)
-        a = np.linalg.solve(L, np.broadcast_to(rhs, L.shape[:-1] + (2,)))
+        # chunks of at most ~64 MB of matrices
+        chunk = max(1, int(4e6 // (n * n)))
+        a = np.empty((p.size, n, 2), dtype=complex)
+        # undamped on the imaginary axis the operator is real: solve in real arithmetic
+        real = self.tau_w == 0.0 and not np.any(p.real)
+        for i in range(0, p.size, chunk):
+            pc = p[i:i + chunk]
+            if real:
+                P, Q, R, _, _ = self._operators(n)
+                c = -(pc.imag ** 2) - shift
+                L = self.epsilon * P + Q + c[:, None, None] * R
+            else:
+                L = self._matrices(n, pc, shift)
+            a[i:i + chunk] = np.linalg.solve(L, np.broadcast_to(rhs, L.shape[:-1] + (2,)))
         if not np.all(np.isfinite(a)):
             bad = p[~np.isfinite(a).all(axis=(1, 2))][:3] * 1.0
             raise NumericalError(f"radial rod solve gave a non-finite result (eps = {self.epsilon:g}, "
@@ -137,41 +118,53 @@ class RadialRodSolver:
                                  "(a pole of A)?")
         return a, g
 
-    def _solve(self, p, shift):
-        """Coefficients (len(p), n, 2) of y*, y** for one plane, and n.
+    def coefficients_needed(self, pmax: float, shift: float) -> int:
+        """Number of Chebyshev coefficients that resolves |s/W| <= pmax in one plane.
 
-        The number of coefficients n is accepted when the mass-weighted
-        integrals computed with n and 2n agree to :data:`TAIL_TOLERANCE`
-        (relative); the accepted n is remembered for |s/W| up to the largest
-        value verified, and the 2n solution is returned.
+        n is accepted when the mass-weighted integrals with n and 2n
+        coefficients agree to :data:`TAIL_TOLERANCE` at s/W = 0 and at
+        s/W = pmax exp(j pi/4): off the imaginary axis, where no pole of the
+        undamped rod amplifies round-off, and at the largest modulus, which
+        sets the resolution. Results are remembered per plane.
         """
-        pmax = float(np.abs(p).max()) if p.size else 0.0
         key = (shift,)
         for pm, n in self._verified.get(key, ()):
             if pmax <= pm:
-                return self._solve_n(n, p, shift)[0], n
+                return n
+        test = np.array([0.0, pmax * np.exp(0.25j * np.pi)])
         n = self._n_guess
-        a, g = self._solve_n(n, p, shift)
+        a, g = self._solve_n(n, test, shift)
+        prev = np.inf
         while True:
             if 2 * n > MAX_COEFFICIENTS:
                 raise NumericalError(
                     f"radial rod not resolved with {n} Chebyshev coefficients (eps = {self.epsilon:.3g}, "
-                    f"rho = {self.rho:g}, largest |s/W| = {pmax:.3g}): the root boundary layer "
+                    f"rho = {self.rho:g}, |s/W| up to {pmax:.3g}): the root boundary layer "
                     "(width ~ sqrt(eps)) or the frequency is beyond the resolved range. "
                     f"eps >= {MIN_EPSILON:g} is supported")
-            a2, g2 = self._solve_n(2 * n, p, shift)
-            z1, z2 = g @ a, g2 @ a2  # (len(p), 2 functionals, 2 solutions)
+            a2, g2 = self._solve_n(2 * n, test, shift)
+            z1, z2 = g @ a, g2 @ a2  # (len(test), 2 functionals, 2 solutions)
             # relative to |Z|, but never finer than the rigid-rod scale 1/(1 + |s/W|^2): for a
             # stiff rod (Z ~ 1/eps) the elastic part is then resolved far below what it adds
             # to A next to the rigid-rod terms, and round-off (~ 1e-16 eps relative in Z) is
             # not chased
-            zscale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
-            if np.all(np.abs(z1 - z2) <= TAIL_TOLERANCE * zscale):
+            zscale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(test) ** 2))[:, None, None]
+            diff = float(np.max(np.abs(z1 - z2) / zscale))
+            # converged, or at the round-off floor (no longer decreasing, below ROUNDOFF_FLOOR)
+            if diff <= TAIL_TOLERANCE or (diff <= ROUNDOFF_FLOOR and diff > 0.3 * prev):
                 self._verified.setdefault(key, []).append((pmax, n))
                 self._verified[key].sort()
                 self._n_guess = n
-                return a2, 2 * n
-            n, a, g = 2 * n, a2, g2
+                return n
+            n, a, g, prev = 2 * n, a2, g2, diff
+
+    def _solve(self, p, shift):
+        """Coefficients (len(p), n, 2) of y*, y** for one plane, and n."""
+        pmax = float(np.abs(p).max()) if p.size else 0.0
+        # round the verified range up, so that nearby calls reuse it
+        pmax = 2.0 ** np.ceil(np.log2(pmax)) if pmax > 0 else 0.0
+        n = self.coefficients_needed(pmax, shift)
+        return self._solve_n(n, p, shift)[0], n
 
     def z_integrals(self, p) -> np.ndarray:
         """Deflection integrals Z1..Z8 (eq. 17 with tip mass) at p = s/W.
@@ -267,6 +260,47 @@ class RadialRodSolver:
                     break
             nu[i] = x1
         return np.sqrt(nu * self.epsilon)
+
+
+@lru_cache(maxsize=256)
+def _operators(rho: float, beta: float, n: int):
+    """Spectral operators of eq. 9 for (rho, beta) with n coefficients (independent of eps, s).
+
+    Returns (P, Q, R, rhs, g): L(s) = eps~ P + Q + c R; rhs for F = 1, rho + x; functionals
+    <y>, <(rho+x) y>. Cached: spin-rate and stiffness sweeps reuse them.
+    """
+    S = us.conversion_chain(0, 4, n)
+    # T(x) = (rho + 1/2 + beta (1 + rho)) - rho x - x^2/2
+    tension = [rho + 0.5 + beta * (1 + rho), -rho, -0.5]
+    P = us.derivative(4, n).toarray()
+    Q = (-us.conversion_chain(2, 4, n) @ us.multiplication(2, n, tension) @ us.derivative(2, n)
+         + us.conversion_chain(1, 4, n) @ us.multiplication(1, n, [rho, 1.0]) @ us.derivative(1, n)).toarray()
+    R = S.toarray()
+    left, right = us.boundary_rows(n)
+    # rows 0..3: v(0) = 0, v'(0) = 0, v''(1) = 0, tip condition; then the ODE's first n-4 C^(4) rows
+    P = np.vstack([np.zeros((3, n)), right[3], P[: n - 4]])
+    Q = np.vstack([left[0], left[1], right[2], -beta * (1 + rho) * right[1], Q[: n - 4]])
+    R = np.vstack([np.zeros((3, n)), -beta * right[0], R[: n - 4]])
+    scale = np.ones(n)
+    scale[:4] = 1.0 / np.maximum(np.abs(np.vstack([left[0], left[1], right[2], right[3]])).max(axis=1), 1.0)
+    P *= scale[:, None]
+    Q *= scale[:, None]
+    R *= scale[:, None]
+    # right-hand sides for F = 1 and F = rho + x
+    f = np.zeros((n, 2))
+    f[:, 0] = us.chebyshev_coefficients_of_polynomial([1.0], n)
+    f[:, 1] = us.chebyshev_coefficients_of_polynomial([rho, 1.0], n)
+    rhs = np.zeros((n, 2))
+    rhs[3] = -beta * np.array([1.0, 1.0 + rho]) * scale[3]
+    rhs[4:] = (S @ f)[: n - 4]
+    # mass-weighted functionals <y> and <(rho + x) y>
+    w = us.integration_weights(n)
+    g0 = (w + beta * right[0]) / (1 + beta)
+    g1 = (us.multiplication(0, n, [rho, 1.0]).T @ w + beta * (1 + rho) * right[0]) / (1 + beta)
+    ops = (P, Q, R, rhs, np.vstack([g0, g1]))
+    for a in ops:
+        a.flags.writeable = False
+    return ops
 
 
 def radial_impedance(Z, p, mass: float, length: float, h: float, spin_rate: float) -> np.ndarray:
