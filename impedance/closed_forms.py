@@ -27,7 +27,7 @@ Summary of the reconstructed/clarified points (details in DERIVATION.md):
   circular components at s = 0 have sigma = +/- i W, so both see the same
   kappa = -(sigma/W)^2/eps = 1/eps = lambda^4).
 * Eq. 26a is rebuilt from A(0) (:func:`stab_matrix`).
-* Eq. 33/34: the scan's 0.0807 is 1/beta1^4 = 0.0808910..., used exactly
+* Eq. 33/34: the scan's 0.0807 is 1/beta1^4 = 0.0808907..., used exactly
   here (:data:`INV_BETA1_4`).
 """
 
@@ -42,7 +42,7 @@ from ..system import AXIAL, RADIAL, System
 
 #: First root of the clamped-free cantilever, 1 + cos(b) cosh(b) = 0.
 BETA1 = 1.8751040687119611
-#: 1 / beta1^4 = 0.0808910...: the exact constant of eq. 33/34.
+#: 1 / beta1^4 = 0.0808907...: the exact constant of eq. 33/34.
 INV_BETA1_4 = 1.0 / BETA1 ** 4
 #: The constant as the scan prints it in eq. 33/34 (rounded/misprinted).
 KULLA_PRINTED_0807 = 0.0807
@@ -172,6 +172,8 @@ def kulla_f_reduced(lam4):
         nu = omega_n) or for |lambda| > :data:`LAMBDA_LIMIT`.
     """
     t = np.asarray(lam4, dtype=complex)
+    if not np.all(np.isfinite(t)):
+        raise NumericalError(f"Kulla F-functions: lambda^4 must be finite, got {t}")
     flat = t.reshape(-1)
     out = np.empty((3, flat.size), dtype=complex)
     small = np.abs(flat) <= F_SERIES_LIMIT
@@ -775,9 +777,9 @@ def model1_critical_c_over_a(r1, spin_over_omega_sq):
 
 
 def model2_lambda4(spin_over_omega1_sq, constant: float = INV_BETA1_4):
-    """lambda^4 = (W/omega1)^2 / 0.080891 = 1/eps of eq. 34.
+    """lambda^4 = (W/omega1)^2 / 0.0808907 = 1/eps of eq. 34.
 
-    The scan prints 0.0807; the exact constant is 1/beta1^4 = 0.0808910
+    The scan prints 0.0807; the exact constant is 1/beta1^4 = 0.0808907
     (beta1 = 1.8751040687, first cantilever root, omega1 = beta1^2
     sqrt(EI / (mu l^4))). ``constant`` exists only to show the difference.
     """
@@ -815,8 +817,8 @@ def model2_criterion(c_over_a, r2, rho, spin_over_omega1_sq, constant: float = I
 
     ``C/A - 1 - R2 [1 + Z9 / (1/3 + rho + rho^2)]`` with I1 = A (1 + R2),
     R2 = 2 mu l^3 (1/3 + rho + rho^2) / A, I3 = C and Z9 at
-    lambda^4 = (W/omega1)^2 / 0.080891 (:func:`model2_lambda4`; the scan's
-    0.0807 is a rounding of the exact 1/beta1^4 = 0.0808910).
+    lambda^4 = (W/omega1)^2 / 0.0808907 (:func:`model2_lambda4`; the scan's
+    0.0807 is a rounding of the exact 1/beta1^4 = 0.0808907).
 
     Parameters
     ----------
