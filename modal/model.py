@@ -148,9 +148,11 @@ class NutationResult:
     s : complex
         Root in the Laplace plane, rad/s, body frame (upper half plane).
     frequency : float
-        Body-frame nutation frequency, rad/s, signed: > 0 when the hub's
-        transverse angular velocity rotates in the body frame in the sense
-        of the spin (+3), < 0 against it, 0 for a real root.
+        Body-frame nutation frequency |Im s|, rad/s (>= 0, 0 for a real root).
+    direction : str
+        "prograde" when the hub's transverse angular velocity rotates in the
+        body frame in the sense of the spin (+3), "retrograde" against it,
+        "divergent" for a real root (the exact model's convention).
     growth_rate : float or None
         Re(s), 1/s; None when the numerics cannot support its sign
         (``|Re s| <= growth_rate_bound``), except for an undamped system,
@@ -160,17 +162,18 @@ class NutationResult:
     resolved : bool
         Whether the sign of the growth rate is supported by the numerics.
     participation : float
-        Fraction of the mode's kinetic-energy norm in the hub's transverse
-        rotation (0..1), the criterion that picked this root.
+        Share of the hub's transverse rotation in the mode's (block-diagonal)
+        kinetic-energy norm, 0..1 (a diagnostic).
     plain_s : complex
-        The same root from a plain eigenvalue call on the full state
-        matrix (python-control ``poles``), for comparison.
+        The nearest root from a plain eigenvalue call on the full state
+        matrix, for comparison (nan when not computed).
     iterations : int
         Newton iterations of the refinement.
     """
 
     s: complex
     frequency: float
+    direction: str
     growth_rate: float | None
     growth_rate_bound: float
     resolved: bool
@@ -178,12 +181,51 @@ class NutationResult:
     plain_s: complex
     iterations: int
 
+    @property
+    def signed_frequency(self) -> float:
+        """Frequency, rad/s, > 0 prograde, < 0 retrograde, 0 divergent."""
+        return {"prograde": 1.0, "retrograde": -1.0}.get(self.direction, 0.0) * self.frequency
+
     def to_dict(self) -> dict:
         return {"s": [self.s.real, self.s.imag], "frequency": float(self.frequency),
-                "growth_rate": None if self.growth_rate is None else float(self.growth_rate),
+                "direction": self.direction, "growth_rate": None if self.growth_rate is None else float(self.growth_rate),
                 "growth_rate_bound": float(self.growth_rate_bound), "resolved": bool(self.resolved),
                 "participation": float(self.participation),
                 "plain_s": [self.plain_s.real, self.plain_s.imag], "iterations": self.iterations}
+
+
+@dataclass
+class ModalRoot:
+    """One natural frequency of the N-mode model (the exact model's ``Root`` contract).
+
+    Attributes
+    ----------
+    s : complex
+        Root, rad/s, body frame, Im s >= 0.
+    kind : {"nutation", "rod"}
+    """
+
+    s: complex
+    kind: str = "rod"
+
+    @property
+    def frequency(self) -> float:
+        """Im s, rad/s."""
+        return float(self.s.imag)
+
+    @property
+    def growth_rate(self) -> float:
+        """Re s, 1/s."""
+        return float(self.s.real)
+
+    @property
+    def damping_ratio(self) -> float:
+        """-Re s / |s|."""
+        return float(-self.s.real / abs(self.s)) if self.s != 0 else 0.0
+
+    def to_dict(self) -> dict:
+        return {"s": [float(self.s.real), float(self.s.imag)], "frequency": self.frequency,
+                "damping_ratio": self.damping_ratio, "kind": self.kind}
 
 
 class ModalModel:
@@ -561,14 +603,15 @@ class ModalModel:
         return w[-m:] if len(w) >= m else w
 
     # ------------------------------------------------------------ nutation root
-    def _reduced(self, s, derivative=False):
+    def _reduced(self, s, derivative=False, scale=1.0, error=False):
         """A~(s): A_N(s) with the Omega3 and c3 columns divided by s.
 
         Those columns are exactly proportional to s (the spin-rate and axial
         translation perturbations are neutral), so A~ has the same roots as
         det A_N(s) without the two trivial roots at the origin. Returns
         ``(A~, dA~/ds, E)`` with E a componentwise bound on the magnitudes
-        entering A~ (for the rounding-error estimate).
+        entering A~ (for the rounding-error estimate). ``scale`` multiplies
+        the rods' part ``H Z^-1 G`` (elastic-coupling continuation).
         """
         h = self.h
         Mb, Cb, Kb = self.mass_matrix, self.velocity_matrix, self.stiffness_matrix
@@ -587,47 +630,63 @@ class ModalModel:
             return Dhh, dD, np.abs(Dhh)
         lu = scipy.linalg.lu_factor(Z)
         ZG = scipy.linalg.lu_solve(lu, G)
+        if scale != 1.0:
+            H = scale * H
         At = Dhh - H @ ZG
         if not derivative:
             return At, None, None
-        dH = 2 * s * Mb[:h, h:] + Cb[:h, h:]
+        dH = scale * (2 * s * Mb[:h, h:] + Cb[:h, h:])
         dZ = 2 * s * Mb[h:, h:] + Cb[h:, h:]
-        dA = dD - dH @ ZG + H @ scipy.linalg.lu_solve(lu, dZ @ ZG) - H @ scipy.linalg.lu_solve(lu, dG)
+        dA = dD - dH @ ZG + H @ scipy.linalg.lu_solve(lu, dZ @ ZG - dG)
+        if not error:
+            return At, dA, None
         Zi = scipy.linalg.lu_solve(lu, np.eye(self.n))
         E = np.abs(Dhh) + np.abs(H) @ np.abs(Zi) @ (np.abs(Z) @ np.abs(ZG) + np.abs(G))
         return At, dA, E
 
-    def refine_root(self, s0: complex, maxiter: int = 60):
+    def refine_root(self, s0: complex, maxiter: int = 60, scale: float = 1.0, real: bool = False,
+                    bound: bool = True):
         """Newton refinement of a root of det A~(s) (see :meth:`_reduced`).
 
         Parameters
         ----------
         s0 : complex
             Starting estimate, rad/s.
+        maxiter : int
+        scale : float
+            Elastic-coupling scale g of ``A~_g`` (1: the model itself).
+        real : bool
+            Keep the iterates on the real axis (real roots).
+        bound : bool
+            Compute the error bound and null vector (else None).
 
         Returns
         -------
         s : complex
             The root, rad/s.
-        bound : float
+        bound : float or None
             First-order bound of its rounding error, rad/s: ``64 u |y|^T E
             |x| / |y^H A~' x|`` with x, y the right and left null vectors.
-        x : ndarray
+        x : ndarray or None
             Right null vector (Omega1, Omega2, theta3[, c1, c2, z3]).
         iterations : int
+
+        Raises
+        ------
+        NumericalError
+            No convergence in ``maxiter`` steps.
         """
-        s = complex(s0)
-        real = abs(s.imag) == 0.0
+        s = complex(s0.real, 0.0) if real else complex(s0)
         W = self.system.spin_rate
         hist = []
         it = 0
         for it in range(1, maxiter + 1):
-            At, dA, _ = self._reduced(s, derivative=True)
+            At, dA, _ = self._reduced(s, derivative=True, scale=scale)
             try:
                 t = np.trace(np.linalg.solve(At, dA))
             except np.linalg.LinAlgError:
                 break  # exactly singular: s is a root
-            if t == 0:
+            if t == 0 or not np.isfinite(t):
                 break
             delta = -1.0 / t
             if real:
@@ -641,88 +700,165 @@ class ModalModel:
         else:
             raise NumericalError(f"Newton refinement of the nutation root did not converge in "
                                  f"{maxiter} iterations from s0 = {s0} ({self.modes} modes, "
-                                 f"basis {self.basis}); last step {hist[-1] if hist else 0:g}")
-        At, dA, E = self._reduced(s, derivative=True)
+                                 f"basis {self.basis}, elastic scale {scale:g}); last step "
+                                 f"{hist[-1] if hist else 0:g}")
+        if not bound:
+            return s, None, None, it
+        At, dA, E = self._reduced(s, derivative=True, scale=scale, error=True)
         U, sv, Vh = np.linalg.svd(At)
         x, y = Vh[-1].conj(), U[:, -1]
         den = abs(y.conj() @ dA @ x)
-        bound = ROOT_BOUND_FACTOR * _U * float(np.abs(y) @ E @ np.abs(x)) / max(den, 1e-300)
-        return s, bound, x, it
+        bnd = ROOT_BOUND_FACTOR * _U * float(np.abs(y) @ E @ np.abs(x)) / max(den, 1e-300)
+        return s, bnd, x, it
 
     def _participation(self, vecs):
-        """Transverse hub rotational share of the kinetic-energy norm of modes."""
-        m = self.h + self.n
+        """Transverse hub rotation's share of the block-diagonal kinetic-energy norm, 0..1.
+
+        ``(Omega_perp^H J_perp Omega_perp) / (Omega^H J0 Omega + M |c|^2 +
+        qdot^H M_qq qdot)`` for each column of ``vecs`` (generalised
+        velocities y first).
+        """
+        h, m = self.h, self.h + self.n
         Y = vecs[:m]
         Mb = self.mass_matrix
-        tot = np.real(np.einsum("ij,ik,kj->j", Y.conj(), Mb, Y))
+        blocks = [slice(0, 3), slice(3, h), slice(h, m)] if h == 6 else [slice(0, 3), slice(h, m)]
+        tot = sum(np.real(np.einsum("ij,ik,kj->j", Y[b].conj(), Mb[b, b], Y[b])) for b in blocks)
         hub = np.real(np.einsum("ij,ik,kj->j", Y[:2].conj(), Mb[:2, :2], Y[:2]))
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(tot > 0, hub / tot, 0.0)
 
-    def nutation(self) -> NutationResult:
+    def _null_vector(self, s, scale):
+        """Unit right null vector of A~_g(s) (smallest singular vector)."""
+        At = self._reduced(s, scale=scale)[0]
+        return np.linalg.svd(At)[2][-1].conj()
+
+    def _mode_vector(self, s, x):
+        """Full generalised-velocity vector y of the mode with reduced null vector x."""
+        h = self.h
+        cols = [2] if self.fixed else [2, 5]
+        v = np.array(x, dtype=complex)
+        Dhh, H, Z, G = self._blocks(s)
+        Gt = G.copy()
+        for c in cols:
+            Gt[:, c] = self.mass_matrix[h:, c]
+        q = -np.linalg.solve(Z, Gt @ v) if self.n else np.zeros(0, complex)
+        for c in cols:
+            v[c] = s * v[c]
+        return np.r_[v, s * q]
+
+    def rigid_nutation_root(self) -> complex:
+        """Nutation root of the rigid composite with rotors, rad/s.
+
+        ``s = j W sqrt(det K_rig / det J_12)`` with ``K_rig = [[I3 - I1, -I12],
+        [-I12, I3 - I2]] + R/W``; real (divergence) for an indefinite K_rig.
+        """
+        J, W, R = self.J0, self.system.spin_rate, self.system.rotor_momentum
+        K = np.array([[J[2, 2] - J[0, 0], -J[0, 1]], [-J[0, 1], J[2, 2] - J[1, 1]]]) + R / W * np.eye(2)
+        q = np.linalg.det(K) / np.linalg.det(J[:2, :2])
+        return complex(W * np.sqrt(-q), 0.0) if q < 0 else complex(0.0, W * np.sqrt(q))
+
+    def nutation(self, compare_plain: bool = True, steps: int = 16) -> NutationResult:
         """The nutation root, refined to relative accuracy.
 
-        The plain eigenvalues of the full state matrix (python-control
-        ``poles``) give the candidates; the nutation mode is the one with the
-        largest share of transverse hub rotation in its kinetic-energy norm.
-        Its root is then refined by Newton's method on ``det A~(s)``, the
+        The nutation root is defined as in the exact model: the root of the
+        rigid composite (:meth:`rigid_nutation_root`) continued as the rods'
+        elastic coupling is switched on, ``A~_g = D - g H Z^-1 G`` for
+        g = 0 -> 1 (poles fixed, damping included), each step by Newton's
+        method on ``det A~_g(s)`` (see :meth:`refine_root`). ``A~`` is the
         N-mode impedance reduced to the hub (the modal coordinates condensed
-        exactly at that s, the trivial roots at the origin divided out), whose
-        entries are of the size of the hub's inertia terms, so that the root is
-        determined to about machine epsilon times W instead of machine
-        epsilon times the largest modal frequency. The growth rate is
+        exactly at that s, the trivial roots at the origin divided out); its
+        entries are of the size of the hub's inertia terms, so that the root
+        is determined to about machine epsilon times W instead of machine
+        epsilon times the largest modal frequency squared, the accuracy of
+        the plain eigenvalues of the full state matrix. The growth rate is
         reported only when its magnitude exceeds the first-order rounding
-        bound of the refinement.
+        bound of the refinement. For a real pair (unsymmetric hub between its
+        limits) the larger root is reported.
+
+        Parameters
+        ----------
+        compare_plain : bool
+            Also compute the plain eigenvalues and report the nearest one
+            (``plain_s``); False saves the O(n^3) eigenvalue call.
+        steps : int
+            Continuation steps in g (halved locally where Newton fails).
 
         Returns
         -------
         NutationResult
         """
-        A = self.state_matrices()[0]
-        ev, V = np.linalg.eig(A)
-        p = self._participation(V)
-        upper = ev.imag >= -1e-12 * max(1.0, np.abs(ev).max())
-        if not np.any(upper & (p > 0)):
-            raise NumericalError("no mode with transverse hub rotation found (no nutation root)")
-        cand = np.nonzero(upper)[0]
-        order = cand[np.argsort(-p[cand])]
-        best = order[0]
-        choices = [best]
-        # a real pair (unsymmetric hub beyond the limit): both roots, take the larger
-        for j in order[1:3]:
-            if p[j] >= 0.8 * p[best] and abs(ev[j].imag) <= 1e-6 * abs(ev[best]) + 1e-12:
-                choices.append(j)
-        results = []
-        for j in choices:
-            s0 = ev[j]
-            starts = []
-            if abs(s0.imag) <= 1e-9 * max(abs(s0), 1e-300):
-                # a real estimate: a genuine real root (unsymmetric hub beyond the
-                # limit), or a complex root the plain eigenvalues misplaced
-                starts.append((complex(s0.real, 0.0), 20))
-                starts.append((complex(s0.real, abs(s0)), 60))
-            else:
-                starts.append((s0, 60))
-            last_err = None
-            for start, maxit in starts:
-                try:
-                    s, bound, x, it = self.refine_root(start, maxiter=maxit)
-                except NumericalError as err:
-                    last_err = err
+        W = self.system.spin_rate
+        s = self.rigid_nutation_root()
+        if abs(s) < 1e-9 * W:
+            s = complex(0.0, 1e-6 * W)
+        if s.imag == 0.0:
+            s = complex(s.real, 1e-9 * abs(s))  # complex Newton may leave the real axis
+        g, dg, it = 0.0, 1.0 / steps, 0
+        x_prev = self._null_vector(s, 0.0)
+        slope = 0.0  # ds/dg of the last accepted step (secant predictor)
+        while g < 1.0:
+            g_next = min(1.0, g + dg)
+            ok = True
+            try:
+                s_new, _, _, k = self.refine_root(s + slope * (g_next - g), maxiter=40, scale=g_next,
+                                                  bound=False)
+            except NumericalError:
+                ok = False
+            if ok:
+                # reject a jump to another root (e.g. of a decoupled block): the hub's null
+                # vector must stay close to the previous one
+                x_new = self._null_vector(s_new, g_next)
+                ok = abs(np.vdot(x_prev, x_new)) >= 0.5
+            if not ok and dg < 1e-2 / steps:
+                # a branch point at the origin (unsymmetric hub: the pair +-j omega meets
+                # at 0 and leaves along the real axis, s ~ sqrt(g - g_c)): switch branch
+                for start, real in ((abs(s), True), (-abs(s), True), (1j * abs(s), False)):
+                    try:
+                        s_new, _, _, k = self.refine_root(complex(start), maxiter=40, scale=g_next,
+                                                          real=real, bound=False)
+                    except NumericalError:
+                        continue
+                    x_new = self._null_vector(s_new, g_next)
+                    if abs(np.vdot(x_prev, x_new)) >= 0.5:
+                        ok = True
+                        slope = 0.0
+                        break
+                if ok:
+                    s, g, it, x_prev = s_new, g_next, it + k, x_new
                     continue
-                results.append((s, bound, x, it, j))
-                break
-            else:
-                raise last_err
-        s, bound, x, it, j = max(results, key=lambda r: r[0].real)
+            if not ok:
+                dg /= 2
+                if dg < 1e-5 / steps:
+                    raise NumericalError(f"nutation root lost in the continuation from the rigid body "
+                                         f"at elastic scale {g:.4g} (s = {s:.6g}; {self.modes} modes, "
+                                         f"basis {self.basis})")
+                continue
+            slope = (s_new - s) / (g_next - g)
+            s, g, it, x_prev = s_new, g_next, it + k, x_new
+            dg = min(1.0 / steps, 2 * dg)
+            if abs(s.imag) < 1e-9 * abs(s) and g < 1.0:
+                s = complex(s.real, 1e-9 * abs(s))
+        s, bound, x, k = self.refine_root(s)
+        it += k
+        if abs(s.imag) <= bound:
+            # a real root: refine on the real axis, and its partner; report the larger
+            cands = []
+            for start in (s.real, -s.real):
+                try:
+                    cands.append(self.refine_root(complex(start, 0.0), maxiter=40, real=True))
+                except NumericalError:
+                    pass
+            if cands:
+                s, bound, x, k = max(cands, key=lambda r: r[0].real)
+                it += k
         if s.imag < 0:
             s, x = s.conjugate(), x.conjugate()
-        # sense of rotation of (Omega1, Omega2) in the body frame
         if abs(s.imag) <= bound:
-            freq = 0.0
+            freq, direction = 0.0, "divergent"
         else:
-            circ = np.imag(np.conj(x[0]) * x[1])
-            freq = float(abs(s.imag) * (-np.sign(circ)) if circ != 0 else abs(s.imag))
+            # Re(x e^{st}) with Im s > 0: (Omega1, Omega2) turns about +3 iff Im(x1 conj x2) > 0
+            freq = float(abs(s.imag))
+            direction = "prograde" if np.imag(x[0] * np.conj(x[1])) > 0 else "retrograde"
         resolved = abs(s.real) > bound
         undamped = all(r.damping == 0.0 for r in self.system.rods)
         if resolved:
@@ -731,6 +867,124 @@ class ModalModel:
             growth = 0.0  # Hamiltonian (gyroscopic, conservative) system: exactly imaginary
         else:
             growth = None
-        return NutationResult(s=complex(s), frequency=freq, growth_rate=growth,
+        y = self._mode_vector(s, x)
+        p = float(self._participation(y[:, None])[0])
+        plain = complex("nan")
+        if compare_plain:
+            ev, _ = self.nontrivial_poles()
+            ev = np.where(ev.imag < 0, ev.conj(), ev)
+            plain = complex(ev[np.argmin(np.abs(ev - s))])
+        return NutationResult(s=complex(s), frequency=freq, direction=direction, growth_rate=growth,
                               growth_rate_bound=float(bound), resolved=bool(resolved),
-                              participation=float(p[j]), plain_s=complex(ev[j]), iterations=it)
+                              participation=p, plain_s=plain, iterations=it)
+
+    # ------------------------------------------------------------ all roots
+    def nontrivial_poles(self):
+        """Poles without the structural ones, and the eigenvectors.
+
+        The Omega3 and c3 columns of the state matrix are exactly zero
+        (neutral spin-rate and axial-translation perturbations): deleting
+        those rows and columns removes the two roots at the origin exactly.
+        With free translation the pair s = +-jW of the inertially fixed
+        linear momentum (body-frame components rotate) is removed too: the
+        pair of eigenvectors with the largest share of linear momentum
+        ``M c + W e3 x S + Sdot`` (zero for every other mode).
+
+        Returns
+        -------
+        poles : ndarray, complex
+        vectors : ndarray, complex, shape (h + 2n, len(poles))
+            Eigenvectors in the full state ordering.
+        """
+        A = self.state_matrices()[0]
+        drop = [2] if self.fixed else [2, 5]
+        keep = [i for i in range(A.shape[0]) if i not in drop]
+        ev, Vr = np.linalg.eig(A[np.ix_(keep, keep)])
+        V = np.zeros((A.shape[0], len(ev)), dtype=complex)
+        V[keep] = Vr
+        # the dropped components follow from the corresponding rows of A
+        for d in drop:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                V[d] = np.where(ev != 0, (A[d, keep] @ Vr) / np.where(ev != 0, ev, 1.0), 0.0)
+        if not self.fixed and len(ev):
+            h, n = self.h, self.n
+            W, Mt = self.system.spin_rate, self.total_mass
+            S = self.first_moments
+            c, qd, q = V[3:6], V[h:h + n], V[h + n:]
+            P = Mt * c + W * SE3 @ (S.T @ q) + S.T @ qd
+            norm = Mt * np.abs(c).sum(0) + np.abs(S.T) .sum(1).max() * (np.abs(qd).sum(0) + W * np.abs(q).sum(0))
+            share = np.abs(P).sum(0) / np.where(norm > 0, norm, 1.0)
+            idx = np.argsort(-share)[:2]
+            mask = np.ones(len(ev), bool)
+            mask[idx] = False
+            ev, V = ev[mask], V[:, mask]
+        return ev, V
+
+    def roots(self, max_frequency: float | None = None) -> list:
+        """Natural frequencies with 0 <= Im s <= max_frequency, nutation refined.
+
+        Parameters
+        ----------
+        max_frequency : float, optional
+            Upper end of the band, rad/s; default ``max(3 W, 2 |rigid
+            nutation|)`` (the exact model's default).
+
+        Returns
+        -------
+        list of ModalRoot
+            Roots with Im s >= 0 and |s| <= max_frequency (|s|: the natural
+            frequency, so that overdamped high modes stay out), ascending in
+            frequency. The structural roots (0, and +-jW with
+            free translation) are not reported; rod roots are the plain
+            eigenvalues (absolute accuracy ~ u times the largest modal
+            frequency squared), the nutation root the refined one.
+        """
+        W = self.system.spin_rate
+        if max_frequency is None:
+            J, R = self.J0, self.system.rotor_momentum
+            K = np.array([[J[2, 2] - J[0, 0], -J[0, 1]], [-J[0, 1], J[2, 2] - J[1, 1]]]) + R / W * np.eye(2)
+            wr = W * np.sqrt(abs(np.linalg.det(K) / np.linalg.det(J[:2, :2])))
+            max_frequency = max(3 * W, 2 * wr)
+        ev, _ = self.nontrivial_poles()
+        nut = self.nutation()
+        out = []
+        j_nut = int(np.argmin(np.abs(ev - nut.plain_s))) if len(ev) else -1
+        tol = 1e-12 * max(np.abs(ev).max() if len(ev) else 1.0, W)
+        for j, e in enumerate(ev):
+            if j == j_nut or e.imag < -tol or abs(e) > max_frequency:
+                continue
+            out.append(ModalRoot(complex(e.real, abs(e.imag)), "rod"))
+        out.append(ModalRoot(nut.s, "nutation"))
+        out.sort(key=lambda r: (r.s.imag, r.s.real))
+        return out
+
+    def decoupled(self, count: int = 3) -> list:
+        """Decoupled rod frequencies per rod and plane (the exact model's format).
+
+        Returns
+        -------
+        list of dict
+            ``{"rod": i, "plane": "meridian" | "equatorial" | "axial",
+            "frequencies": [...]}``, rad/s, undamped, body frame; radial:
+            the lowest ``min(count, N)`` per plane, axial: the pairs
+            ``|omega_n - W|, omega_n + W`` of the lowest ``min(count, N)``.
+        """
+        out = []
+        k = min(count, self.modes)
+        for rb in self.rods:
+            if rb.kind == RADIAL:
+                for plane, sl in (("meridian", rb.slices[1]), ("equatorial", rb.slices[0])):
+                    ix = np.ix_(np.r_[sl], np.r_[sl])
+                    lam = scipy.linalg.eigh(self.modal_stiffness[ix], self.modal_mass[ix],
+                                            eigvals_only=True)
+                    out.append({"rod": rb.index, "plane": plane,
+                                "frequencies": np.sqrt(np.maximum(lam[:k], 0.0)).tolist()})
+            else:
+                W = self.system.spin_rate
+                sl = rb.slices[0]
+                ix = np.ix_(np.r_[sl], np.r_[sl])
+                lam = scipy.linalg.eigh(self.modal_elastic[ix], self.modal_mass[ix], eigvals_only=True)
+                wn = np.sqrt(lam[:k])
+                out.append({"rod": rb.index, "plane": "axial",
+                            "frequencies": sorted(np.r_[np.abs(wn - W), wn + W].tolist())})
+        return out

@@ -76,9 +76,13 @@ def exact_indicators(system: System):
 
 
 def exact_nutation_frequency(system: System) -> float:
-    """Body-frame nutation frequency of the exact model, rad/s."""
-    fr = _exact_function("natural_frequencies")(system)
-    return float(fr.nutation.frequency)
+    """Signed body-frame nutation frequency of the exact model, rad/s.
+
+    > 0 prograde (in the sense of the spin), < 0 retrograde, 0 divergent.
+    """
+    nut = _exact_function("natural_frequencies")(system).nutation
+    sign = {"prograde": 1.0, "retrograde": -1.0}.get(getattr(nut, "direction", "prograde"), 0.0)
+    return sign * abs(float(nut.frequency))
 
 
 # ----------------------------------------------------------------------------- boundaries
@@ -458,7 +462,7 @@ def convergence(system: System, quantity: str, modes=range(1, 17), bases=BASES,
             if quantity == "margin":
                 vals.append(ModalModel(system, n, b).stability().margin)
             elif quantity == "nutation":
-                vals.append(ModalModel(system, n, b).nutation().frequency)
+                vals.append(ModalModel(system, n, b).nutation().signed_frequency)
             else:
                 res = critical_values(system, path, lo, hi, n, b, samples)
                 vals.append(min(res.critical, key=lambda c: abs(c - exact)) if res.critical else None)

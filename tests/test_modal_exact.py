@@ -14,10 +14,12 @@ def exact(name):
     import spinstab.impedance as imp
 
     fn = getattr(imp, name, None)
-    if fn is None:
-        from spinstab.impedance import model
-
-        fn = getattr(model, name, None)
+    for sub in ("model", "roots"):  # until the package exports its API
+        if fn is None:
+            try:
+                fn = getattr(__import__(f"spinstab.impedance.{sub}", fromlist=[sub]), name, None)
+            except ImportError:
+                pass
     if fn is None:
         pytest.skip(f"spinstab.impedance.{name} not available yet")
     return fn
@@ -174,14 +176,21 @@ def test_axial_rods_margin_converges_to_kulla_eq32():
     assert errs[-1] < 2e-10 * K and errs[0] / errs[-1] > 1e4
 
 
-def test_nutation_frequency_converges_to_exact():
+@pytest.mark.parametrize("case,freq_tol,growth_tol", [("prolate_radial", 1e-8, 1e-6),
+                                                      ("axial", 1e-10, 1e-8),
+                                                      ("dual_spin", 1e-10, 1e-8)])
+def test_nutation_frequency_converges_to_exact(case, freq_tol, growth_tol):
     natural_frequencies = exact("natural_frequencies")
-    for name in ("prolate_radial", "axial", "dual_spin"):
-        system = MOBILITY_CASES[name]
-        ref = natural_frequencies(system).nutation
-        m = ModalModel(system, 16, "rotating").nutation()
-        assert abs(m.frequency) == pytest.approx(abs(ref.frequency), rel=1e-8)
-        assert m.growth_rate == pytest.approx(ref.growth_rate, rel=1e-5)
+    system = MOBILITY_CASES[case]
+    ref = natural_frequencies(system).nutation
+    errs = []
+    for n in (4, 16):
+        nu = ModalModel(system, n, "rotating").nutation()
+        assert nu.direction == ref.direction
+        errs.append(abs(nu.frequency - ref.frequency) / ref.frequency)
+    # measured at 16 modes: 2.5e-9 (prolate), 7e-12 (axial), 4e-13 (dual spin)
+    assert errs[1] < freq_tol and errs[1] < errs[0]
+    assert nu.growth_rate == pytest.approx(ref.growth_rate, rel=growth_tol)
 
 
 def test_modal_critical_values_agree_with_the_exact_boundary_procedure():

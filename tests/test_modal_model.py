@@ -58,7 +58,7 @@ def test_rigid_limit_nutation_unsymmetric_hub(case):
     for EI in (1e7, 1e8):
         stiff = set_parameter(system, "rods[*].bending_stiffness", EI)
         nu = ModalModel(stiff, 3).nutation()
-        assert nu.frequency > 0  # oblate (or rotor-stabilised): nutation in the sense of the spin
+        assert nu.direction == "prograde"  # oblate (or rotor-stabilised): nutation in the sense of the spin
         errs.append(abs(nu.frequency - ref) / ref)
     # the elastic correction is O(1/EI): relative error < 1e-5 and ten times smaller at 10 EI
     assert errs[1] < 1e-6
@@ -245,7 +245,7 @@ def test_kulla_decoupling_statements():
 def test_undamped_nutation_growth_rate_is_zero():
     system = set_parameter(load_system(EXAMPLES / "axial_booms.toml"), "rods[*].damping", 0.0)
     nu = ModalModel(system, 4).nutation()
-    assert nu.growth_rate == 0.0 and nu.frequency > 0
+    assert nu.growth_rate == 0.0 and nu.frequency > 0 and nu.direction == "prograde"
 
 
 def test_bad_arguments_name_the_key():

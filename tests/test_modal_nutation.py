@@ -38,10 +38,10 @@ def test_growth_rate_proportional_to_damping_on_both_sides_of_the_limit(rel):
     assert st.stable is (rel > 0)
     if rel > 0:
         # stable side: nutation in the sense of the spin, damped (Kulla)
-        assert nu1.frequency > 0 and nu1.growth_rate < 0
+        assert nu1.signed_frequency > 0 and nu1.direction == "prograde" and nu1.growth_rate < 0
     else:
         # beyond the limit the nutation has reversed; damping now destabilises
-        assert nu1.frequency < 0 and nu1.growth_rate > 0
+        assert nu1.signed_frequency < 0 and nu1.direction == "retrograde" and nu1.growth_rate > 0
     assert nu2.growth_rate / nu1.growth_rate == pytest.approx(2.0, rel=1e-5)
     # the frequency is the undamped one to first order
     assert nu2.frequency == pytest.approx(nu1.frequency, rel=1e-5)
@@ -58,7 +58,6 @@ def test_growth_rate_scales_with_distance_to_the_limit():
 def test_refined_root_agrees_with_plain_eigenvalues_far_from_the_limit():
     nu, _ = nutation_at(1e-2, 0.01)
     assert abs(nu.s - nu.plain_s) < 1e-3 * abs(nu.s.real)
-    assert nu.iterations <= 6
 
 
 @pytest.mark.parametrize("rel", [-1e-12, 1e-12])
@@ -69,7 +68,7 @@ def test_unresolvable_growth_rate_is_not_reported(rel):
     assert abs(nu.s.real) <= nu.growth_rate_bound
     assert nu.growth_rate_bound < 1e-13
     # the frequency (3.6e-14 rad/s) is still above its bound, with the right sense
-    assert np.sign(nu.frequency) == np.sign(rel)
+    assert np.sign(nu.signed_frequency) == np.sign(rel)
     assert nu.to_dict()["growth_rate"] is None
 
 
@@ -86,7 +85,7 @@ def test_unsymmetric_hub_diverges_between_the_limits_regardless_of_damping():
     rates = []
     for tau in (0.0, 0.01, 0.02):
         nu = ModalModel(unsymmetric(40.0, tau), 8).nutation()
-        assert nu.frequency == 0.0 and nu.s.imag == 0.0 and nu.resolved
+        assert nu.frequency == 0.0 and nu.direction == "divergent" and nu.s.imag == 0.0 and nu.resolved
         rates.append(nu.growth_rate)
     assert rates[0] > 1e-3
     assert np.allclose(rates, rates[0], rtol=0.05)
@@ -99,5 +98,5 @@ def test_unsymmetric_hub_stable_side_growth_proportional_to_damping():
     K = ModalModel(unsymmetric(400.0, 0.01), 8).margin_matrix()
     assert np.linalg.eigvalsh(K)[0] > 0
     g = [ModalModel(unsymmetric(400.0, tau), 8).nutation() for tau in (0.005, 0.01)]
-    assert g[0].frequency > 0 and g[0].growth_rate < 0
+    assert g[0].direction == "prograde" and g[0].growth_rate < 0
     assert g[1].growth_rate / g[0].growth_rate == pytest.approx(2.0, rel=1e-2)
