@@ -243,7 +243,7 @@ def test_eq26a_rebuilt_matrix_equals_entries_of_A0(tips):
     """A_stab (eq. 26a) from the Z's equals the (M2, K1) x (Omega1, c2) block of A(0).
 
     axis = 1: the same form in the frame turned by 90 degrees, i.e. rows
-    (-M1, K2), columns (Omega2, -c1). Measured <= 1e-14 relative.
+    (-M1, K2), columns (Omega2, -c1). Measured <= 4.5e-16 relative.
     """
     system = principal_axis_system(tips, "free")
     A0 = ImpedanceModel(system).matrix(0.0)
@@ -393,6 +393,23 @@ def test_model1_eq30_stability_limit_from_bisection_on_stability():
         errors.append(abs(found / expected - 1))
         assert errors[-1] < ratio
     assert errors[0] / errors[1] == pytest.approx(100, rel=0.05)
+
+
+def test_model1_eq30_with_leads_critical_values():
+    """The same limit by spinstab.impedance.limits.critical_values on rods[*].bending_stiffness.
+
+    mu l / m = 1e-5; measured relative error 4.07e-6 (as by bisection).
+    """
+    from spinstab.impedance.limits import critical_values
+
+    m, l, r0, mu = 2.0, 1.0, 0.5, 2e-5
+    system = model1_system(1.0, mu)
+    J = system.mass_properties.inertia
+    expected = float(cf.model1_critical_frequency_ratio(J[0, 0], J[2, 2], m, r0 + l))
+    result = critical_values(system, "rods[*].bending_stiffness", 0.1, 100.0)
+    assert len(result.critical) == 1 and result.stable_intervals == [[result.critical[0], 100.0]]
+    found = 3 * result.critical[0] / (m * l ** 3)
+    assert found == pytest.approx(expected, rel=mu * l / m)
 
 
 def test_eq31_is_eq30_in_the_notation_of_ref1():
