@@ -242,9 +242,15 @@ class RootFinder:
         for on_axis in (True, False):
             grid = _band_grid(self.poles if on_axis else [], self.max_frequency)
             f, raw = self._real_function(D, grid, on_axis)
-            if on_axis and np.abs(raw.imag).max() > 1e-8 * np.abs(raw).max():
-                raise NumericalError("det A(j omega) of the undamped system is not real: "
-                                     f"{np.abs(raw.imag).max() / np.abs(raw).max():.2e} relative")
+            if on_axis and len(grid):
+                # real up to round-off, which grows next to the poles (A is huge there)
+                far = np.ones(grid.size, bool)
+                for p in self.poles:
+                    far &= np.abs(grid - p) > 1e-6 * p
+                ratio = np.abs(raw.imag[far]) / np.maximum(np.abs(raw[far]), 1e-300)
+                if ratio.size and ratio.max() > 1e-7:
+                    raise NumericalError("det A(j omega) of the undamped system is not real: "
+                                         f"{ratio.max():.2e} relative at {grid[far][np.argmax(ratio)]:.6g} rad/s")
             g = lambda w: self._real_function(D, np.array([w]), on_axis)[0][0]
             for a, b, fa, fb in zip(grid[:-1], grid[1:], f[:-1], f[1:]):
                 if fa * fb < 0:

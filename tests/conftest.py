@@ -1,3 +1,11 @@
+import os
+
+# BLAS threads fight each other on this shared 2-core machine (a batched solve ran 400x
+# slower with the default thread count): pin them before numpy is imported.
+for _var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
+    os.environ.setdefault(_var, "1")
+os.environ.setdefault("MPLBACKEND", "Agg")
+
 import pathlib
 
 import pytest

@@ -1,0 +1,172 @@
+"""The rod kernels of the exact model: radial (ultraspherical, eq. 9/17) and axial (closed form, eq. 20).
+
+Literature checks keep the source's printed digits; self-consistency checks are tight.
+"""
+
+import numpy as np
+import pytest
+
+from spinstab.impedance import ultraspherical as us
+from spinstab.impedance.axial import cantilever_eigenvalues, cantilever_response
+from spinstab.impedance.radial import RadialRodSolver, _operators
+
+# physics.md: Hodges & Rutkowski (AIAA J. 1981) / Wright, Smith, Thresher & Wang (J. Appl. Mech.
+# 1982): uniform cantilever, zero hub radius; frequency / sqrt(EI/(mu l^4)) at speed
+# lambda = W sqrt(mu l^4/EI): flap 1, 2, 3 and in-plane 1.
+ROTATING_CANTILEVER_TABLE = {
+    0: (3.516015, 22.034492, 61.697214, 3.516015),
+    1: (3.681647, 22.181011, 61.841763, 3.543236),
+    2: (4.137320, 22.614922, 62.273184, 3.621797),
+    4: (5.585001, 24.273349, 63.966760, 3.897723),
+    6: (7.360373, 26.809082, 66.683914, 4.263225),
+    8: (9.256838, 29.995382, 70.292962, 4.657150),
+    10: (11.202328, 33.640366, 74.649295, 5.048975),
+    12: (13.170150, 37.603112, 79.614478, 5.427049),
+}
+
+
+@pytest.mark.parametrize("speed", sorted(ROTATING_CANTILEVER_TABLE))
+def test_hodges_rutkowski_rotating_cantilever_table(speed):
+    flap1, flap2, flap3, lag1 = ROTATING_CANTILEVER_TABLE[speed]
+    eps = 1.0 / speed ** 2 if speed else 1e10  # speed 0: a non-rotating rod (eps -> infinity)
+    solver = RadialRodSolver(eps, 0.0, 0.0)
+    unit = np.sqrt(eps)  # omega/W * sqrt(eps) = omega / sqrt(EI/(mu l^4))
+    flap = solver.decoupled("meridian", 3) / unit
+    lag = solver.decoupled("equatorial", 1) / unit
+    # every printed digit: half a unit of the sixth decimal
+    np.testing.assert_allclose(flap, [flap1, flap2, flap3], rtol=0, atol=5e-7)
+    np.testing.assert_allclose(lag, [lag1], rtol=0, atol=5e-7)
+
+
+@pytest.mark.parametrize("rho,beta", [(0.0, 0.0), (0.4, 0.0), (0.3, 0.7)])
+def test_inplane_frequency_squared_is_flap_minus_spin_squared(rho, beta):
+    # physics.md: exact for an inextensible beam with equal stiffness in both planes
+    solver = RadialRodSolver(0.05, rho, beta)
+    flap = solver.decoupled("meridian", 3)
+    lag = solver.decoupled("equatorial", 3)
+    np.testing.assert_allclose(lag ** 2, flap ** 2 - 1.0, rtol=1e-11)
+
+
+def test_cantilever_tip_mass_eigenvalues_non_rotating_limit():
+    # beta = 0: the classical 1.8751040687, 4.6940911330, 7.8547574382; a heavy tip mass
+    # (beta = 1) has lambda_1 = 1.2479 (Blevins, Formulas for natural frequency, table 8-8)
+    np.testing.assert_allclose(cantilever_eigenvalues(0.0, 3), [1.8751040687, 4.6940911330, 7.8547574382],
+                               rtol=1e-10)
+    assert cantilever_eigenvalues(1.0, 1)[0] == pytest.approx(1.24792, abs=1e-5)
+    # the radial solver with eps -> infinity has the same (non-rotating) frequencies with tip mass
+    solver = RadialRodSolver(1e8, 0.2, 1.0)
+    np.testing.assert_allclose(solver.decoupled("meridian", 2) / np.sqrt(1e8),
+                               cantilever_eigenvalues(1.0, 2) ** 2, rtol=1e-7)
+
+
+@pytest.mark.parametrize("p", [0.0, 0.7j, 2.5j, 0.3 + 1.1j])
+def test_maxwell_betti_reciprocity_of_the_deflection_integrals(p):
+    # <v**> = <(rho+x) v*>, i.e. Z2 = Z3 and Z6 = Z7: the operator of eq. 9 is self-adjoint
+    # in the mass-weighted inner product, with the tip mass (Betti's reciprocal theorem)
+    Z = RadialRodSolver(0.02, 0.3, 0.4, tau_w=0.05).z_integrals(p)
+    assert Z[1] == pytest.approx(Z[2], rel=1e-12)
+    assert Z[5] == pytest.approx(Z[6], rel=1e-12)
+
+
+@pytest.mark.parametrize("eps", [1.0, 1e-2, 1e-4, 1e-6])
+def test_radial_spectral_solution_n_vs_2n_converges_to_1e10(eps):
+    solver = RadialRodSolver(eps, 0.25, 0.1, tau_w=0.02)
+    p = np.array([0.0, 0.9j, 0.2 + 1.7j])
+    for shift in (1.0, 0.0):
+        n = solver.coefficients_needed(2.0, shift)
+        a1, g1 = solver._solve_n(n, p, shift)
+        a2, g2 = solver._solve_n(2 * n, p, shift)
+        z1, z2 = g1 @ a1, g2 @ a2
+        np.testing.assert_allclose(z1, z2, rtol=1e-10, atol=1e-12)
+
+
+def test_ultraspherical_stays_accurate_where_collocation_loses_digits():
+    """The root boundary layer of a nearly cable-like rod needs hundreds of coefficients.
+
+    The plain fourth power of the Chebyshev collocation matrix (norm ~ n^8) loses digits
+    as n grows; the ultraspherical formulation of the same problem does not.
+    """
+    eps, rho = 1e-6, 0.5
+    # reference: ultraspherical with 512 and 1024 coefficients agree to ~1e-14
+    solver = RadialRodSolver(eps, rho, 0.0)
+    ref = [(g @ a)[0, 0, 0].real for a, g in (solver._solve_n(n, np.zeros(1), 1.0) for n in (512, 1024))]
+    assert abs(ref[0] - ref[1]) < 1e-13
+
+    def collocation(n):
+        x, D = _cheb(n)
+        Dx = 2 * D  # on [0, 1]
+        D2, D4 = Dx @ Dx, np.linalg.matrix_power(Dx, 4)
+        T = rho * (1 - x) + 0.5 * (1 - x ** 2)
+        L = eps * D4 - np.diag(T) @ D2 + np.diag(rho + x) @ Dx - np.eye(n + 1)
+        b = np.ones(n + 1)
+        # boundary rows: v(0) = v'(0) = 0 at x = 0 (last node), v''(1) = v'''(1) = 0 (first node)
+        L[-1], b[-1] = np.eye(n + 1)[-1], 0
+        L[-2], b[-2] = Dx[-1], 0
+        L[0], b[0] = D2[0], 0
+        L[1], b[1] = (D2 @ Dx)[0], 0
+        v = np.linalg.solve(L, b)
+        w = _clenshaw_curtis(n)
+        return w @ v
+
+    err_colloc = abs(collocation(256) - ref[1])
+    us_256 = (solver._solve_n(256, np.zeros(1), 1.0))
+    err_us = abs((us_256[1] @ us_256[0])[0, 0, 0].real - ref[1])
+    assert err_us < 1e-12
+    assert err_colloc > 1e3 * err_us
+
+
+def _cheb(n):
+    """Trefethen's cheb on [0, 1] (x decreasing from 1 to 0)."""
+    t = np.cos(np.pi * np.arange(n + 1) / n)
+    c = np.hstack([2, np.ones(n - 1), 2]) * (-1) ** np.arange(n + 1)
+    X = np.tile(t, (n + 1, 1)).T
+    dX = X - X.T
+    D = np.outer(c, 1 / c) / (dX + np.eye(n + 1))
+    D -= np.diag(D.sum(axis=1))
+    return (t + 1) / 2, D
+
+
+def _clenshaw_curtis(n):
+    theta = np.pi * np.arange(n + 1) / n
+    w = np.zeros(n + 1)
+    v = np.ones(n - 1)
+    for k in range(1, n // 2):
+        v -= 2 * np.cos(2 * k * theta[1:-1]) / (4 * k * k - 1)
+    v -= np.cos(n * theta[1:-1]) / (n * n - 1) if n % 2 == 0 else 0
+    w[0] = w[-1] = 1 / (n * n - 1) if n % 2 == 0 else 1 / (n * n)
+    w[1:-1] = 2 * v / n
+    return w / 2  # [0, 1]
+
+
+def _axial_spectral(kappa, eps_t, rho, beta, n=64):
+    """Axial-rod ODE eps~ y'''' + q y = F (q = -kappa eps~) by the ultraspherical method."""
+    q = -kappa * eps_t
+    left, right = us.boundary_rows(n)
+    L = eps_t * us.derivative(4, n).toarray() + q * us.conversion_chain(0, 4, n).toarray()
+    A = np.vstack([left[0], left[1], right[2], eps_t * right[3] - beta * q * right[0], L[: n - 4]])
+    S = us.conversion_chain(0, 4, n)
+    w = us.integration_weights(n)
+    out = []
+    for F in ([1.0], [rho, 1.0]):
+        f = us.chebyshev_coefficients_of_polynomial(F, n)
+        rhs = np.concatenate([[0, 0, 0, -beta * sum(F)], (S @ f)[: n - 4]])
+        out.append(np.linalg.solve(A.astype(complex), rhs.astype(complex)))
+    g0 = (w + beta * right[0]) / (1 + beta)
+    g1 = (us.multiplication(0, n, [rho, 1.0]).T @ w + beta * (1 + rho) * right[0]) / (1 + beta)
+    return np.array([g0 @ out[0], g1 @ out[0], g1 @ out[1]])
+
+
+@pytest.mark.parametrize("kappa", [1e-6, 0.3, 4.0, 30.0, -12.0, 200.0 + 50.0j, 3000.0])
+@pytest.mark.parametrize("beta", [0.0, 0.6])
+def test_axial_closed_form_matches_independent_spectral_solution(kappa, beta):
+    # both branches of the closed form (power series below |kappa|^(1/4) = 1.5, bounded
+    # exponentials above), with tip mass and a complex (damped) eps~
+    eps_t, rho = 0.7 * (1 + 0.05j), 0.35
+    closed = cantilever_response(kappa, eps_t, rho, beta)
+    spectral = _axial_spectral(kappa, eps_t, rho, beta)
+    np.testing.assert_allclose(closed, spectral, rtol=1e-11)
+
+
+def test_operators_do_not_depend_on_eps_and_are_cached():
+    a = _operators(0.25, 0.1, 32)
+    assert _operators(0.25, 0.1, 32) is a and not a[0].flags.writeable

@@ -1,0 +1,249 @@
+"""The assembled exact model: stability, frequencies, limits, structure statements of Kulla."""
+
+import json
+
+import numpy as np
+import pytest
+
+from spinstab import Body, Rod, Rotor, System, load_system, set_parameter
+from spinstab.cli import main
+from spinstab.impedance import (ImpedanceModel, critical_values, decoupled_frequencies, impedance_matrix,
+                                margin_matrix, natural_frequencies, stability)
+from spinstab.impedance.axial import cantilever_eigenvalues
+from spinstab.impedance.roots import CharacteristicFunction
+
+from conftest import EXAMPLES
+from quasistatic import quasistatic_margin_matrix
+
+
+def unsymmetric_craft(translation="free", damping=0.0):
+    rods = (
+        Rod("radial", 4.0, 0.5, 30.0, root=0.7, azimuth_deg=30.0, tip_mass=1.0, height=0.3, damping=damping),
+        Rod("radial", 4.0, 0.5, 30.0, root=0.7, azimuth_deg=210.0, tip_mass=1.0, height=0.3, damping=damping),
+        Rod("radial", 3.0, 0.4, 20.0, root=0.5, azimuth_deg=100.0, tip_mass=0.5, height=-0.6, damping=damping),
+        Rod("radial", 3.0, 0.4, 20.0, root=0.5, azimuth_deg=280.0, tip_mass=0.5, height=-0.6, damping=damping),
+        Rod("axial", 2.0, 0.8, 50.0, root=0.5, direction="+3", tip_mass=0.4, damping=damping),
+        Rod("axial", 2.5, 0.8, 50.0, root=-0.5, direction="-3", tip_mass=0.2, damping=damping),
+    )
+    return System(spin_rate=1.3, body=Body(200.0, (150.0, 180.0, 210.0)), rods=rods,
+                  rotors=(Rotor(20.0),), translation=translation)
+
+
+EXAMPLE_FILES = sorted(EXAMPLES.glob("*.toml"))
+
+
+@pytest.mark.parametrize("system", [unsymmetric_craft(), unsymmetric_craft("fixed")]
+                         + [load_system(p) for p in EXAMPLE_FILES], ids=lambda s: s.name or s.translation)
+def test_margin_matrix_matches_independent_quasistatic_solution(system):
+    # physics.md: K from the static deflections in the centrifugal field of a tilted spin
+    # (scipy solve_bvp, plain vectors; no Chebyshev, eq. 18 or eq. 21). solve_bvp at 1e-10.
+    np.testing.assert_allclose(margin_matrix(system), quasistatic_margin_matrix(system),
+                               rtol=0, atol=1e-8 * np.abs(margin_matrix(system)).max())
+
+
+def rigid_nutation(system):
+    """physics.md: omega = sqrt((W(I3-I1) + R)(W(I3-I2) + R) / (I1 I2)) (principal composite)."""
+    J = system.mass_properties.inertia
+    W, R = system.spin_rate, system.rotor_momentum
+    I1, I2, I3 = J[0, 0], J[1, 1], J[2, 2]
+    return np.sqrt((W * (I3 - I1) + R) * (W * (I3 - I2) + R) / (I1 * I2))
+
+
+def test_rigid_limit_nutation_unsymmetric_hub_with_rotor():
+    # very stiff booms along the principal axes of an unsymmetric hub, plus a rotor
+    rods = (Rod("radial", 3.0, 0.5, 1e12, root=0.6, azimuth_deg=0.0, tip_mass=0.5),
+            Rod("radial", 3.0, 0.5, 1e12, root=0.6, azimuth_deg=180.0, tip_mass=0.5),
+            Rod("axial", 1.5, 0.4, 1e12, root=0.4, direction="+3"),
+            Rod("axial", 1.5, 0.4, 1e12, root=-0.4, direction="-3"))
+    system = System(spin_rate=0.8, body=Body(300.0, (220.0, 260.0, 310.0)), rods=rods, rotors=(Rotor(35.0),))
+    nut = natural_frequencies(system).nutation
+    # the elastic correction is ~ 1/EI ~ 1e-12: the formula is reached to round-off
+    assert nut.frequency == pytest.approx(rigid_nutation(system), rel=1e-9)
+    assert nut.direction == "prograde" and nut.growth_rate == pytest.approx(0.0, abs=1e-12)
+
+
+def test_opposite_equal_radial_rods_decouple_omega3_and_c3_and_double_the_rest():
+    # Kulla: two equal radial rods opposite to one another decouple c3 and Omega3~ from the
+    # remaining motion; the remaining terms are multiplied by 2 (eq. 21 applied to eq. 18)
+    rod = Rod("radial", 5.0, 0.3, 20.0, root=0.8, azimuth_deg=25.0, height=0.4, tip_mass=0.3, damping=0.01)
+    body = Body(100.0, (80.0, 80.0, 120.0))
+    pair = System(1.1, body, rods=(rod, Rod(**{**rod.__dict__, "azimuth_deg": 205.0})))
+    m = ImpedanceModel(pair)
+    s = np.array([0.4j, 0.2 + 1.3j])
+    Ap = m.rod_impedance(0, s) + m.rod_impedance(1, s)
+    keep, drop = [0, 1, 3, 4], [2, 5]
+    np.testing.assert_allclose(Ap[:, keep][:, :, drop], 0, atol=1e-12 * np.abs(Ap).max())
+    np.testing.assert_allclose(Ap[:, drop][:, :, keep], 0, atol=1e-12 * np.abs(Ap).max())
+    np.testing.assert_allclose(Ap[:, keep][:, :, keep], 2 * m.rod_impedance(0, s)[:, keep][:, :, keep],
+                               rtol=1e-12)
+
+
+def test_radial_pairs_in_the_equatorial_plane_decouple_rotation_from_translation():
+    rod = Rod("radial", 5.0, 0.3, 20.0, root=0.8, azimuth_deg=40.0, tip_mass=0.3)
+    pair = System(1.1, Body(100.0, (80.0, 80.0, 120.0)), rods=(rod, Rod(**{**rod.__dict__, "azimuth_deg": 220.0})))
+    m = ImpedanceModel(pair)
+    A = m.rod_impedance(0, 0.9j) + m.rod_impedance(1, 0.9j)
+    assert np.abs(A[:3, 3:]).max() < 1e-12 * np.abs(A).max()
+    assert np.abs(A[3:, :3]).max() < 1e-12 * np.abs(A).max()
+
+
+def test_opposite_equal_axial_rods_decouple_rotation_from_translation():
+    r = dict(length=2.0, mass_per_length=0.5, bending_stiffness=40.0, tip_mass=0.2, damping=0.01)
+    pair = System(1.5, Body(100.0, (80.0, 80.0, 120.0)),
+                  rods=(Rod("axial", root=0.4, direction="+3", **r), Rod("axial", root=-0.4, direction="-3", **r)))
+    m = ImpedanceModel(pair)
+    A = m.rod_impedance(0, 0.7j) + m.rod_impedance(1, 0.7j)
+    single = m.rod_impedance(0, 0.7j)
+    assert np.abs(single[:3, 3:]).max() > 1e-3 * np.abs(single).max()  # one rod does couple
+    assert np.abs(A[:3, 3:]).max() < 1e-12 * np.abs(A).max()
+    np.testing.assert_allclose(A[:3, :3], 2 * single[:3, :3], rtol=1e-12)
+
+
+def test_axial_decoupled_frequencies_come_in_pairs_around_omega_n():
+    rod = Rod("axial", 2.0, 0.5, 40.0, root=0.4, direction="+3", tip_mass=0.3)
+    system = System(1.5, Body(100.0, (80.0, 80.0, 120.0)), rods=(rod,))
+    wn = cantilever_eigenvalues(0.3, 2) ** 2 * np.sqrt(40.0 / (0.5 * 2.0 ** 4))
+    freqs = decoupled_frequencies(system, count=2)[0]["frequencies"]
+    np.testing.assert_allclose(freqs, sorted([wn[0] - 1.5, wn[0] + 1.5, wn[1] - 1.5, wn[1] + 1.5]), rtol=1e-13)
+    # and they are poles of the axial impedance: |A| grows like 1/distance
+    m = ImpedanceModel(system)
+    for w in (wn[0] - 1.5, wn[0] + 1.5):
+        a1 = np.abs(m.rod_impedance(0, 1j * w * (1 + 1e-6))).max()
+        a2 = np.abs(m.rod_impedance(0, 1j * w * (1 + 1e-8))).max()
+        assert a2 / a1 == pytest.approx(100.0, rel=1e-3)
+
+
+def test_azimuth_invariance_on_an_axisymmetric_hub():
+    base = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    turned = base.replace(rods=tuple(Rod(**{**r.__dict__, "azimuth_deg": r.azimuth_deg + 17.0}) for r in base.rods))
+    K0, K1 = margin_matrix(base), margin_matrix(turned)
+    np.testing.assert_allclose(np.linalg.eigvalsh(K0), np.linalg.eigvalsh(K1), rtol=1e-12)
+    f0, f1 = natural_frequencies(base), natural_frequencies(turned)
+    np.testing.assert_allclose([r.s for r in f0.roots], [r.s for r in f1.roots], rtol=1e-10)
+
+
+@pytest.mark.parametrize("system", [unsymmetric_craft()] + [load_system(p) for p in EXAMPLE_FILES],
+                         ids=lambda s: s.name)
+def test_free_translation_never_less_stable_than_fixed(system):
+    # Kulla's abstract: suppressing the translation makes the system less stable, never more
+    free = stability(system.replace(translation="free")).margin
+    fixed = stability(system.replace(translation="fixed")).margin
+    assert free >= fixed - 1e-12 * abs(fixed)
+
+
+def _det_A0(system, path, x):
+    """det A at s -> 0 with the structural zeros (Omega3~, c3) removed."""
+    model = ImpedanceModel(set_parameter(system, path, x))
+    return CharacteristicFunction(model)(1e-9 * system.spin_rate).real
+
+
+def test_det_A0_vanishes_at_the_K_based_limit_unsymmetric():
+    # dual-spin craft, I1 != I2: one eigenvalue of K crosses zero, det A(0) changes sign
+    system = load_system(EXAMPLES / "dual_spin.toml")
+    path = "rotors[0].momentum"
+    (R,) = critical_values(system, path, 0.0, 150.0).critical
+    assert np.sign(_det_A0(system, path, R * (1 - 1e-7))) != np.sign(_det_A0(system, path, R * (1 + 1e-7)))
+    assert abs(_det_A0(system, path, R)) < 1e-8 * abs(_det_A0(system, path, R * 1.01))
+
+
+def test_det_A0_vanishes_at_the_K_based_limit_axisymmetric_double_zero():
+    # four equal booms: K = k 1, det A(0) ~ k^2 touches zero without a sign change
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    path = "rods[*].bending_stiffness"
+    (EI,) = critical_values(system, path, 10.0, 1000.0).critical
+    ref = abs(_det_A0(system, path, EI * 1.01))
+    # quadratic: an offset of 1e-4 gives (1e-4 / 1e-2)^2 of the value at 1e-2
+    assert _det_A0(system, path, EI * (1 - 1e-4)) / ref == pytest.approx(1e-4, rel=0.05)
+    assert _det_A0(system, path, EI * (1 + 1e-4)) / ref == pytest.approx(1e-4, rel=0.05)
+    # at the limit only the floor of evaluating at s = 1e-9 W instead of 0 is left
+    assert abs(_det_A0(system, path, EI)) < 1e-9 * ref
+
+
+def test_critical_spin_rate_refined_to_1e10():
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    lim = critical_values(system, "spin_rate", 0.1, 5.0)
+    assert lim.critical, "the prolate craft must have a critical spin rate in range"
+    for w in lim.critical:
+        lo = stability(set_parameter(system, "spin_rate", w * (1 - 1e-10)))
+        hi = stability(set_parameter(system, "spin_rate", w * (1 + 1e-10)))
+        assert lo.stable != hi.stable
+    # the bare hub is prolate: booms help only while they stay stiff, i.e. at low spin
+    assert lim.stable_intervals[0][0] == 0.1
+
+
+def test_supercritical_axial_rod_is_unstable_although_K_is_positive():
+    # physics.md: an axial rod spinning above its first bending frequency (tip mass included)
+    # is unstable even where K > 0; Kulla's eq. 28 misses it. The damped roots show it.
+    r = dict(length=2.0, mass_per_length=0.2, bending_stiffness=8.0, tip_mass=1.0, damping=0.02)
+    rods = (Rod("axial", root=0.4, direction="+3", **r), Rod("axial", root=-0.4, direction="-3", **r))
+    wn = cantilever_eigenvalues(1.0 / 0.4, 1)[0] ** 2 * np.sqrt(8.0 / (0.2 * 16.0))
+    system = System(1.2 * wn, Body(200.0, (100.0, 100.0, 180.0)), rods=rods)
+    res = stability(system)
+    assert res.supercritical_rods == [0, 1] and not res.stable
+    assert np.all(np.linalg.eigvalsh(res.margin_matrix) > 0)
+    roots = natural_frequencies(system).roots
+    assert max(r.growth_rate for r in roots) > 0  # a rod mode grows: the physics, not the rule
+    sub = stability(system.replace(spin_rate=0.8 * wn))
+    assert sub.stable and not sub.supercritical_rods
+
+
+def test_damping_decays_prograde_and_grows_retrograde_nutation_proportionally():
+    # Kulla: nutation in the direction of spin is damped, against it amplified; at small
+    # damping the growth rate is proportional to the damping
+    prolate = load_system(EXAMPLES / "prolate_radial_booms.toml")   # K < 0: retrograde
+    stiff = set_parameter(prolate, "rods[*].bending_stiffness", 400.0)  # K > 0: prograde
+    for system, sign, direction in ((prolate, 1, "retrograde"), (stiff, -1, "prograde")):
+        g = []
+        for tau in (0.002, 0.004):
+            nut = natural_frequencies(set_parameter(system, "rods[*].damping", tau)).nutation
+            assert nut.direction == direction
+            g.append(nut.growth_rate)
+        assert np.sign(g[0]) == sign
+        assert g[1] / g[0] == pytest.approx(2.0, rel=2e-2)
+
+
+def test_roots_are_zeros_of_det_A_not_poles():
+    system = unsymmetric_craft(damping=0.01)
+    res = natural_frequencies(system)
+    m = ImpedanceModel(system)
+    poles = [f for d in res.decoupled for f in d["frequencies"]]
+    assert len(res.roots) >= 3
+    for r in res.roots:
+        sv = np.linalg.svd(m.active(r.s), compute_uv=False)
+        assert sv[-1] < 1e-10 * sv[0]
+        assert min(abs(r.frequency - p) for p in poles) > 1e-9 * r.frequency
+    assert [r.frequency for r in res.roots] == sorted(r.frequency for r in res.roots)
+    assert sum(r.kind == "nutation" for r in res.roots) == 1
+
+
+def test_impedance_matrix_shapes_and_fixed_block():
+    system = unsymmetric_craft()
+    A = impedance_matrix(system, np.array([[0.1j, 0.2j], [0.3j, 0.4j]]))
+    assert A.shape == (2, 2, 6, 6) and A.dtype == complex
+    Af = ImpedanceModel(system.replace(translation="fixed")).active(0.1j)
+    np.testing.assert_allclose(Af, A[0, 0, :3, :3])
+
+
+def test_cli_json_contracts(capsys):
+    cfg = str(EXAMPLES / "prolate_radial_booms.toml")
+    assert main(["stability", cfg, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert set(out) == {"method", "stable", "margin", "margin_matrix", "supercritical_rods"}
+    assert out["method"] == "impedance" and out["stable"] is False
+    assert main(["frequencies", cfg, "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert {"method", "roots", "nutation", "decoupled"} <= set(out)
+    assert {"s", "frequency", "damping_ratio", "kind"} == set(out["roots"][0])
+    assert {"frequency", "growth_rate"} <= set(out["nutation"])
+    assert {"rod", "plane", "frequencies"} == set(out["decoupled"][0])
+    assert main(["limit", cfg, "--vary", "rods[*].bending_stiffness", "--range", "10", "1000", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["parameter"] == "rods[*].bending_stiffness" and len(out["critical"]) == 1
+    assert out["stable_intervals"][0][1] == 1000.0
+
+
+def test_cli_bad_range_and_path_exit_2(capsys):
+    cfg = str(EXAMPLES / "prolate_radial_booms.toml")
+    assert main(["limit", cfg, "--vary", "rods[*].stiffness", "--range", "1", "2"]) == 2
+    assert "did you mean 'bending_stiffness'" in capsys.readouterr().err
+    assert main(["limit", cfg, "--vary", "spin_rate", "--range", "2", "1"]) == 2
