@@ -162,11 +162,13 @@ class ImpedanceModel:
         if self.system.translation == "free":
             S = S - A0[np.ix_(rot, tr)] @ np.linalg.solve(A0[np.ix_(tr, tr)], A0[np.ix_(tr, rot)])
         K = _J2T @ S / self.W
-        if np.abs(K.imag).max() > 1e-9 * np.abs(K).max():
+        # checked against the inertia scale, not |K|: K vanishes at a stability boundary
+        scale = np.trace(self.system.mass_properties.inertia)
+        if np.abs(K.imag).max() > 1e-9 * scale:
             raise NumericalError(f"A(0) is not real: imaginary part {np.abs(K.imag).max():.3g} kg m^2")
         K = K.real
         asym = abs(K[0, 1] - K[1, 0])
-        if asym > 1e-9 * np.abs(K).max():
+        if asym > 1e-9 * scale:
             raise NumericalError(f"margin matrix not symmetric (|K12 - K21| = {asym:.3g} kg m^2)")
         return 0.5 * (K + K.T)
 
