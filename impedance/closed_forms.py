@@ -27,7 +27,7 @@ Summary of the reconstructed/clarified points (details in DERIVATION.md):
   circular components at s = 0 have sigma = +/- i W, so both see the same
   kappa = -(sigma/W)^2/eps = 1/eps = lambda^4).
 * Eq. 26a is rebuilt from A(0) (:func:`stab_matrix`).
-* Eq. 33/34: the scan's 0.0807 is 1/beta1^4 = 0.0808907..., used exactly
+* Eq. 33/34: the scan's 0.0807 stands for 1/beta1^4 = 0.0808907... (0.080891), used exactly
   here (:data:`INV_BETA1_4`).
 """
 
@@ -44,7 +44,7 @@ from ..system import AXIAL, RADIAL, System
 BETA1 = 1.8751040687119611
 #: 1 / beta1^4 = 0.0808907...: the exact constant of eq. 33/34.
 INV_BETA1_4 = 1.0 / BETA1 ** 4
-#: The constant as the scan prints it in eq. 33/34 (rounded/misprinted).
+#: The constant as the scan prints it in eq. 33/34 (a misprint: 0.24% below 1/beta1^4).
 KULLA_PRINTED_0807 = 0.0807
 
 #: |lambda^4| up to which the F-functions use their (exact) power series.
@@ -818,7 +818,8 @@ def model2_criterion(c_over_a, r2, rho, spin_over_omega1_sq, constant: float = I
     ``C/A - 1 - R2 [1 + Z9 / (1/3 + rho + rho^2)]`` with I1 = A (1 + R2),
     R2 = 2 mu l^3 (1/3 + rho + rho^2) / A, I3 = C and Z9 at
     lambda^4 = (W/omega1)^2 / 0.0808907 (:func:`model2_lambda4`; the scan's
-    0.0807 is a rounding of the exact 1/beta1^4 = 0.0808907).
+    0.0807 is a misprint of the exact 1/beta1^4 = 0.0808907: with it Z9's pole would fall at
+    W^2/omega1^2 = 0.9976 instead of 1).
 
     Parameters
     ----------
