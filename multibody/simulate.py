@@ -1,0 +1,543 @@
+"""Time simulation of the spinning flexible body and the measured nutation.
+
+:func:`simulate` builds the exudyn model (:func:`~spinstab.multibody.model.build_model`),
+integrates it with exudyn's implicit generalised-alpha solver, records the
+hub's body-frame angular velocity and fits the nutation
+(:func:`~spinstab.multibody.fit.fit_nutation`). Numerical trouble (Newton
+failure, non-finite states, angular-momentum drift) raises
+:class:`~spinstab.errors.NumericalError` with the settings used; a result
+is never silently wrong.
+
+The solver settings and the defaults for the step, element count and record
+length are justified by measurements in ``multibody/DESIGN.md``.
+"""
+
+from __future__ import annotations
+
+import math
+import time as _time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..errors import ConfigError, NumericalError
+from ..system import RADIAL, System
+from .fit import NutationFit, fit_nutation
+from .model import DEFAULT_AXIAL_STRAIN, DEFAULT_ELEMENTS, MultibodyModel, build_model
+
+#: Generalised-alpha spectral radius at infinite frequency (DESIGN.md).
+SPECTRAL_RADIUS = 0.9
+
+#: Newton tolerance (on the increments, ``residualMode = 1``), DESIGN.md.
+NEWTON_TOLERANCE = 1e-10
+
+#: Steps per period of the fastest motion the step must resolve (DESIGN.md).
+STEPS_PER_PERIOD = 100
+
+#: Default record length in nutation periods (rigid-body estimate).
+DEFAULT_PERIODS = 12
+
+#: The simulation stops when the transverse rate exceeds this fraction of the
+#: spin rate (nutation cone of about 6 degrees: beyond it the motion is no
+#: longer the small nutation the fit and the linear theory describe).
+AMPLITUDE_LIMIT = 0.1
+
+#: Largest tolerated relative drift of the total angular momentum.
+MOMENTUM_TOLERANCE = 1e-6
+
+#: Start-up transient left out of the fit, in steps (high-frequency content
+#: of the initial state is damped by the integrator within this time).
+SKIP_STEPS = 100
+
+
+# ---------------------------------------------------------------------------
+# defaults
+
+
+def rigid_nutation_frequency(system: System) -> float:
+    """Body-frame nutation frequency of the rigidised craft, rad/s (signed).
+
+    Linearised Euler equations of the rigid composite with rotors,
+    ``omega^2 = W^2 det(K) / det(J_t)``, with ``K`` the rigid part of the
+    margin matrix, ``[[I3 - I1 + R/W, -I12], [-I12, I3 - I2 + R/W]]``, and
+    ``J_t`` the transverse block of the composite inertia (DERIVATION.md).
+    Positive: prograde (sense of the spin); negative: retrograde; NaN: the
+    rigid craft diverges (det K < 0).
+    """
+    J = system.mass_properties.inertia
+    W, R = system.spin_rate, system.rotor_momentum
+    k1, k2, k12 = J[2, 2] - J[0, 0] + R / W, J[2, 2] - J[1, 1] + R / W, -J[0, 1]
+    det_k = k1 * k2 - k12 ** 2
+    det_j = J[0, 0] * J[1, 1] - J[0, 1] ** 2
+    if det_k < 0:
+        return float("nan")
+    return float(math.copysign(W * math.sqrt(det_k / det_j), k1 + k2))
+
+
+def rod_frequency_estimate(system: System, index: int) -> float:
+    """Rough first body-frame bending frequency of a rod, rad/s (for the step only).
+
+    Radial rods: Southwell form of the rotating-cantilever flap frequency,
+    ``sqrt(w0^2 + (1.19 + 1.5 rho) W^2)`` (non-rotating frequency w0 with the
+    tip mass by Rayleigh's quotient); axial rods: ``w0 + W``. Only used to
+    choose a default step; no result depends on it.
+    """
+    fr = system.rod_frames[index]
+    rod = fr.rod
+    W = system.spin_rate
+    # non-rotating first frequency with a tip mass (Rayleigh: effective mass 0.2427 mu l)
+    w0 = math.sqrt(3 * rod.bending_stiffness / rod.length ** 3
+                   / (0.2427 * rod.mass_per_length * rod.length + rod.tip_mass))
+    if rod.kind == RADIAL:
+        return math.sqrt(w0 ** 2 + (1.19 + 1.5 * max(fr.rho, 0.0)) * W ** 2)
+    return w0 + W
+
+
+def default_step(system: System) -> float:
+    """Default time step, s: ``STEPS_PER_PERIOD`` steps per period of the
+    fastest motion that matters for the nutation.
+
+    That is the largest of the spin rate, the rigid nutation frequency, each
+    rotor's absolute spin rate and the first rod frequencies (rods stiffer than
+    ten times the spin are quasi-static for the nutation and are capped there).
+    """
+    W = system.spin_rate
+    nut = abs(rigid_nutation_frequency(system)) if math.isfinite(rigid_nutation_frequency(system)) else W
+    fast = max(W, nut)
+    rates = [fast]
+    if system.rotors:
+        from .model import _rotor_split
+
+        parts, _, _ = _rotor_split(system)
+        rates += [W + abs(r.momentum) / p[1][2] for r, p in zip(system.rotors, parts)]
+    rates += [min(rod_frequency_estimate(system, i), 10 * fast) for i in range(len(system.rods))]
+    return 2 * math.pi / (STEPS_PER_PERIOD * max(rates))
+
+
+def default_duration(system: System) -> float:
+    """Default record length, s: ``DEFAULT_PERIODS`` rigid nutation periods
+    (or, if the rigid craft diverges or barely nutates, as many spin periods)."""
+    W = system.spin_rate
+    nut = rigid_nutation_frequency(system)
+    if not math.isfinite(nut) or abs(nut) < 0.02 * W:
+        nut = W
+    return DEFAULT_PERIODS * 2 * math.pi / abs(nut)
+
+
+# ---------------------------------------------------------------------------
+# invariants
+
+
+def _gauss(n=5):
+    x, w = np.polynomial.legendre.leggauss(n)
+    return 0.5 * (x + 1), 0.5 * w
+
+
+def angular_momentum(model: MultibodyModel) -> np.ndarray:
+    """Total angular momentum about the inertial origin, N m s, shape (3,).
+
+    Hub and rotors as rigid bodies, cables by exact Gauss quadrature of
+    ``mu r x r_t`` over the cubic Hermite interpolation, tip masses as points.
+    Conserved by the physics (no external moment about the origin: free
+    flight, or the fixed translation's constraint force acting at the origin).
+    """
+    import exudyn as exu
+
+    mbs = model.mbs
+    OV = exu.OutputVariableType
+    L = np.zeros(3)
+
+    def rigid(node, mass, inertia):
+        x = np.asarray(mbs.GetNodeOutput(node, OV.Position))
+        v = np.asarray(mbs.GetNodeOutput(node, OV.Velocity))
+        Rm = np.asarray(mbs.GetNodeOutput(node, OV.RotationMatrix)).reshape(3, 3)
+        w_loc = np.asarray(mbs.GetNodeOutput(node, OV.AngularVelocityLocal))
+        return mass * np.cross(x, v) + Rm @ (np.asarray(inertia) * w_loc)
+
+    L += rigid(model.hub_node, model.hub_mass, model.hub_inertia)
+    for r in model.rotors:
+        L += rigid(r.node, r.mass, r.inertia)
+    xi, wq = _gauss(5)
+    N1, N2 = 1 - 3 * xi ** 2 + 2 * xi ** 3, xi - 2 * xi ** 2 + xi ** 3
+    N3, N4 = 3 * xi ** 2 - 2 * xi ** 3, -xi ** 2 + xi ** 3
+    for rm in model.rods:
+        rod = model.system.rods[rm.index]
+        h = rod.length / model.elements
+        states = [model.node_state(n) for n in rm.nodes]
+        for (qa, va), (qb, vb) in zip(states[:-1], states[1:]):
+            r = np.outer(N1, qa[:3]) + np.outer(N2 * h, qa[3:]) + np.outer(N3, qb[:3]) + np.outer(N4 * h, qb[3:])
+            v = np.outer(N1, va[:3]) + np.outer(N2 * h, va[3:]) + np.outer(N3, vb[:3]) + np.outer(N4 * h, vb[3:])
+            L += rod.mass_per_length * h * (wq[:, None] * np.cross(r, v)).sum(axis=0)
+        if rod.tip_mass > 0:
+            q, v = states[-1]
+            L += rod.tip_mass * np.cross(q[:3], v[:3])
+    return L
+
+
+# ---------------------------------------------------------------------------
+# integration
+
+
+@dataclass
+class Integration:
+    """Raw output of :func:`integrate`.
+
+    Attributes
+    ----------
+    time : ndarray, shape (n,)
+        s.
+    rates : ndarray, shape (n, 3)
+        Hub angular velocity in body axes, rad/s.
+    stopped : str
+        Why integration ended before the requested time ("" if it did not).
+    momentum_drift : float
+        Largest relative change of the total angular momentum seen.
+    newton_iterations : float
+        Mean Newton iterations per step.
+    wall_time : float
+        s.
+    """
+
+    time: np.ndarray
+    rates: np.ndarray
+    stopped: str
+    momentum_drift: float
+    newton_iterations: float
+    wall_time: float
+
+
+def solver_settings(step: float, duration: float, *, spectral_radius: float = SPECTRAL_RADIUS,
+                    newton_tolerance: float = NEWTON_TOLERANCE):
+    """exudyn simulation settings used for every run (DESIGN.md, "Solver")."""
+    import exudyn as exu
+
+    ss = exu.SimulationSettings()
+    ti = ss.timeIntegration
+    ti.endTime = duration
+    ti.numberOfSteps = int(round(duration / step))
+    ti.generalizedAlpha.spectralRadius = spectral_radius
+    ti.newton.useModifiedNewton = False
+    ti.newton.residualMode = 1
+    ti.newton.relativeTolerance = newton_tolerance
+    ti.newton.absoluteTolerance = newton_tolerance
+    ti.adaptiveStep = False  # a step that silently shrinks would change the results' accuracy
+    ti.verboseMode = 0
+    ss.linearSolver.solverType = exu.LinearSolverType.EigenSparse
+    ss.solution.file.write = False
+    ss.solution.sensors.writePeriod = 0.5 * step  # every step (a period > step skips samples)
+    ss.show.statistics = False
+    ss.show.computationTime = False
+    return ss
+
+
+def integrate(model: MultibodyModel, duration: float, step: float, *, progress=None,
+              amplitude_limit: float = AMPLITUDE_LIMIT, momentum_tolerance: float = MOMENTUM_TOLERANCE,
+              spectral_radius: float = SPECTRAL_RADIUS, newton_tolerance: float = NEWTON_TOLERANCE,
+              sensors=()) -> Integration:
+    """Integrate an assembled model and return the hub's body-frame rates.
+
+    Parameters
+    ----------
+    model : MultibodyModel
+    duration, step : float
+        Simulated time and time step, s.
+    progress : callable(float) or None
+        Called with the completed fraction (0..1) about a hundred times.
+    amplitude_limit : float
+        Stop when the transverse rate exceeds this fraction of the spin rate.
+    momentum_tolerance : float
+        Raise NumericalError when the total angular momentum drifts by more
+        than this (relative).
+    spectral_radius, newton_tolerance : float
+        Solver settings (DESIGN.md).
+    sensors : sequence of int
+        Extra exudyn sensors (storeInternal) whose data the caller reads itself.
+
+    Returns
+    -------
+    Integration
+
+    Raises
+    ------
+    NumericalError
+        Newton failure, non-finite rates or angular-momentum drift; the
+        message gives the settings.
+    """
+    import exudyn as exu
+
+    system = model.system
+    W = system.spin_rate
+    mbs = model.mbs
+    n_steps = int(round(duration / step))
+    if n_steps < 1:
+        raise ConfigError("duration", f"must be at least one step ({step:g} s), got {duration!r}")
+    ss = solver_settings(step, n_steps * step, spectral_radius=spectral_radius,
+                         newton_tolerance=newton_tolerance)
+    settings_text = (f"elements={model.elements}, step={step:.6g} s, duration={n_steps * step:.6g} s, "
+                     f"perturbation={model.perturbation:g}, spectral radius={spectral_radius:g}, "
+                     f"Newton tolerance={newton_tolerance:g}")
+    L0 = angular_momentum(model)
+    L0n = float(np.linalg.norm(L0))
+    check_every = max(1, n_steps // 100)
+    state = {"k": 0, "stopped": "", "drift": 0.0, "error": ""}
+
+    def post_step(mbs_, t):
+        state["k"] += 1
+        k = state["k"]
+        if k % check_every and k != n_steps:
+            return True
+        w = np.asarray(mbs_.GetSensorValues(model.rate_sensor))
+        if not np.all(np.isfinite(w)):
+            state["error"] = f"non-finite hub angular velocity at t = {t:.6g} s"
+            return False
+        drift = float(np.linalg.norm(angular_momentum(model) - L0)) / L0n
+        state["drift"] = max(state["drift"], drift)
+        if not drift <= momentum_tolerance:
+            state["error"] = (f"total angular momentum drifted by {drift:.3g} (relative) at t = {t:.6g} s, "
+                              f"more than the tolerated {momentum_tolerance:g}")
+            return False
+        if math.hypot(w[0], w[1]) > amplitude_limit * W:
+            state["stopped"] = (f"transverse rate exceeded {amplitude_limit:g} x spin at t = {t:.6g} s "
+                                "(nutation grown beyond the small-angle regime)")
+            return False
+        if progress is not None:
+            progress(min(1.0, k / n_steps))
+        return True
+
+    mbs.SetPostStepUserFunction(post_step)
+    printing = exu.config.printToConsole
+    exu.config.printToConsole = False
+    wall = _time.perf_counter()
+    try:
+        mbs.SolveDynamic(ss)
+    except exu.SolverError as err:
+        solver = mbs.sys.get("dynamicSolver")
+        t_fail = solver.it.currentTime if solver is not None else float("nan")
+        raise NumericalError(f"exudyn's time integration failed at t = {t_fail:.6g} s (Newton did not "
+                             f"converge): {settings_text}") from err
+    finally:
+        exu.config.printToConsole = printing
+        mbs.SetPostStepUserFunction(0)
+    wall = _time.perf_counter() - wall
+    if state["error"]:
+        raise NumericalError(f"multibody simulation: {state['error']}: {settings_text}")
+    data = np.asarray(mbs.GetSensorStoredData(model.rate_sensor))
+    solver = mbs.sys["dynamicSolver"]
+    iterations = solver.it.newtonStepsCount / max(1, state["k"])
+    if not np.all(np.isfinite(data)):
+        raise NumericalError(f"multibody simulation: non-finite hub angular velocity: {settings_text}")
+    return Integration(time=data[:, 0], rates=data[:, 1:4], stopped=state["stopped"],
+                       momentum_drift=state["drift"], newton_iterations=float(iterations), wall_time=wall)
+
+
+# ---------------------------------------------------------------------------
+# the public entry point
+
+
+@dataclass
+class SimulationResult:
+    """Result of :func:`simulate`.
+
+    Attributes
+    ----------
+    nutation : NutationFit
+        Fitted nutation: ``.frequency`` (signed body-frame frequency, rad/s,
+        positive in the sense of the spin), ``.growth_rate`` (1/s),
+        ``.frequency_uncertainty``, ``.growth_rate_uncertainty``, verdict.
+    stable : bool or None
+        The simulation's stability verdict (None: undecided, see
+        ``nutation.message``).
+    time : ndarray, shape (n,)
+        Sample times, s.
+    rates : ndarray, shape (n, 3)
+        Hub angular velocity in body axes, rad/s.
+    elements : int
+        Cable elements per rod.
+    step : float
+        Time step, s.
+    duration : float
+        Simulated time, s (shorter than requested if ``stopped``).
+    requested_duration : float
+        s.
+    perturbation : float
+        Initial transverse rate / spin rate.
+    wall_time : float
+        Wall-clock time of build, integration and fit, s.
+    stopped : str
+        Reason for an early stop ("" if none).
+    momentum_drift : float
+        Largest relative drift of the total angular momentum.
+    newton_iterations : float
+        Mean Newton iterations per step.
+    settings : dict
+        Solver settings used.
+    """
+
+    nutation: NutationFit
+    stable: bool | None
+    time: np.ndarray
+    rates: np.ndarray
+    elements: int
+    step: float
+    duration: float
+    requested_duration: float
+    perturbation: float
+    wall_time: float
+    stopped: str = ""
+    momentum_drift: float = 0.0
+    newton_iterations: float = 0.0
+    settings: dict = field(default_factory=dict)
+    system_name: str = ""
+
+    @property
+    def frequency(self) -> float:
+        """Signed body-frame nutation frequency, rad/s."""
+        return self.nutation.frequency
+
+    @property
+    def growth_rate(self) -> float:
+        """Nutation growth rate, 1/s."""
+        return self.nutation.growth_rate
+
+    def to_dict(self, series: bool = False) -> dict:
+        """The ``spinstab simulate --json`` object (SI units, body frame).
+
+        ``series=True`` adds the sampled ``time`` (s) and ``rates`` (rad/s).
+        """
+        nf = self.nutation
+        out = {
+            "method": "multibody",
+            "nutation": {"frequency": nf.frequency, "growth_rate": nf.growth_rate,
+                         "frequency_uncertainty": nf.frequency_uncertainty,
+                         "growth_rate_uncertainty": nf.growth_rate_uncertainty},
+            "stable": self.stable,
+            "elements": self.elements,
+            "step": self.step,
+            "duration": self.duration,
+            "wall_time": self.wall_time,
+            "verdict": nf.verdict,
+            "message": nf.message,
+            "requested_duration": self.requested_duration,
+            "perturbation": self.perturbation,
+            "stopped": self.stopped,
+            "momentum_drift": self.momentum_drift,
+            "newton_iterations": self.newton_iterations,
+            "fit": nf.to_dict(),
+            "settings": dict(self.settings),
+        }
+        if series:
+            out["time"] = self.time
+            out["rates"] = self.rates
+        return out
+
+    def plot(self):
+        """Figure: transverse body rates and the fitted nutation envelope.
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        import matplotlib
+
+        matplotlib.use("Agg", force=False)
+        from matplotlib.figure import Figure
+
+        fig = Figure(figsize=(8, 5.5), layout="constrained")
+        ax1, ax2 = fig.subplots(2, 1, sharex=True)
+        t, w = self.time, self.rates
+        ax1.plot(t, w[:, 0], lw=0.8, label=r"$\Omega_1$")
+        ax1.plot(t, w[:, 1], lw=0.8, label=r"$\Omega_2$")
+        nf = self.nutation
+        tm = 0.5 * (t[0] + t[-1])
+        env = nf.amplitude * np.exp(nf.growth_rate * (t - t[0]))
+        ax1.plot(t, env, "k--", lw=0.8, label=f"fit envelope, growth {nf.growth_rate:.3g} 1/s")
+        ax1.plot(t, -env, "k--", lw=0.8)
+        ax1.set_ylabel("transverse rate [rad/s]")
+        ax1.legend(loc="upper right", fontsize=8)
+        ax1.set_title(f"{self.system_name or 'multibody simulation'}: nutation {nf.frequency:.6g} rad/s "
+                      f"(+/- {nf.frequency_uncertainty:.2g}), {nf.verdict}")
+        ax2.plot(t, w[:, 2], lw=0.8, color="C2")
+        ax2.set_ylabel(r"$\Omega_3$ [rad/s]")
+        ax2.set_xlabel("time [s]")
+        del tm
+        return fig
+
+
+def simulate(system: System, duration: float | None = None, elements: int | None = None,
+             step: float | None = None, perturbation: float = 0.01, progress=None, *,
+             axial_strain: float = DEFAULT_AXIAL_STRAIN, spectral_radius: float = SPECTRAL_RADIUS,
+             newton_tolerance: float = NEWTON_TOLERANCE,
+             amplitude_limit: float = AMPLITUDE_LIMIT) -> SimulationResult:
+    """Simulate the nonlinear flexible craft in exudyn and fit its nutation.
+
+    The craft starts in steady spin about body axis 3 (rods pre-stretched to
+    their centrifugal equilibrium, every node on the rigid-body velocity field)
+    with a transverse angular velocity ``perturbation * W`` about axis 1.
+
+    Parameters
+    ----------
+    system : System
+    duration : float, optional
+        Simulated time, s. Default :func:`default_duration`
+        (``DEFAULT_PERIODS`` rigid nutation periods).
+    elements : int, optional
+        ANCF cable elements per rod. Default 4.
+    step : float, optional
+        Time step, s. Default :func:`default_step`.
+    perturbation : float
+        Initial transverse rate as a fraction of the spin rate, > 0.
+    progress : callable(float) or None
+        Progress callback, called with the completed fraction.
+    axial_strain, spectral_radius, newton_tolerance, amplitude_limit : float
+        Expert settings (DESIGN.md): centrifugal root strain that sets EA,
+        generalised-alpha spectral radius, Newton tolerance, early-stop
+        amplitude (fraction of the spin rate).
+
+    Returns
+    -------
+    SimulationResult
+
+    Raises
+    ------
+    ConfigError
+        Bad settings (non-positive duration, step or perturbation, ...).
+    NumericalError
+        The integration failed or cannot be trusted, or no nutation could be
+        fitted; the message states the settings.
+    """
+    wall0 = _time.perf_counter()
+    if elements is None:
+        elements = DEFAULT_ELEMENTS
+    if step is None:
+        step = default_step(system)
+    if duration is None:
+        duration = default_duration(system)
+    for key, value in (("duration", duration), ("step", step), ("perturbation", perturbation)):
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
+            raise ConfigError(key, f"must be a positive number, got {value!r}")
+    if step > duration / 50:
+        raise ConfigError("step", f"{step:g} s leaves fewer than 50 steps in the duration {duration:g} s")
+    if perturbation > 0.2:
+        raise ConfigError("perturbation", f"{perturbation:g} is not a small perturbation (at most 0.2 of the spin)")
+    model = build_model(system, elements, perturbation, axial_strain=axial_strain)
+    run = integrate(model, duration, step, progress=progress, amplitude_limit=amplitude_limit,
+                    spectral_radius=spectral_radius, newton_tolerance=newton_tolerance)
+    settings = {"spectral_radius": spectral_radius, "newton_tolerance": newton_tolerance,
+                "axial_strain": axial_strain, "amplitude_limit": amplitude_limit,
+                "axial_stiffness": [r.axial_stiffness for r in model.rods],
+                "rotor_inertia": [list(r.inertia) for r in model.rotors]}
+    skip = min(SKIP_STEPS * step, 0.1 * (run.time[-1] - run.time[0]))
+    try:
+        nut = fit_nutation(run.time, run.rates, skip=skip)
+    except (ValueError, NumericalError) as err:
+        raise NumericalError(f"no nutation could be fitted to the simulated record ({err}): elements="
+                             f"{elements}, step={step:g} s, duration={run.time[-1]:g} s") from err
+    if run.stopped and nut.stable is not False:
+        # the amplitude limit was hit: the record ends in growth whatever the fit says
+        nut.message += f"; {run.stopped}"
+    return SimulationResult(
+        nutation=nut, stable=nut.stable, time=run.time, rates=run.rates, elements=elements,
+        step=float(step), duration=float(run.time[-1] - run.time[0]), requested_duration=float(duration),
+        perturbation=float(perturbation), wall_time=_time.perf_counter() - wall0, stopped=run.stopped,
+        momentum_drift=run.momentum_drift, newton_iterations=run.newton_iterations,
+        settings=settings, system_name=system.name)
