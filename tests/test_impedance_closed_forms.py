@@ -29,9 +29,8 @@ def stability_boundary(make, lo, hi, rtol=1e-5):
 
     Bisection on the verdict of :func:`stability` down to a relative bracket
     width rtol, then one secant step on the margin through the two bracket
-    ends (the margin is smooth across the boundary). The bracket is not
-    shrunk further: margin_matrix refuses |K| below ~1e-6 kg m^2 (see
-    test_margin_matrix_near_stability_boundary).
+    ends (the margin is smooth across the boundary; for Model 2 it is linear
+    in C, so the step is exact).
     """
     s_lo, s_hi = stability(make(lo)), stability(make(hi))
     assert s_lo.stable != s_hi.stable, "bracket does not contain the boundary"
@@ -508,16 +507,30 @@ def test_save_kulla_figures_writes_fig4_to_fig7(tmp_path):
 
 
 # ---------------------------------------------------------------------------
-# Lead's code near a stability boundary
+# The general machinery near a stability boundary
 # ---------------------------------------------------------------------------
 
-@pytest.mark.xfail(raises=NumericalError, strict=True,
-                   reason="lead's ImpedanceModel.margin_matrix checks Im(K) and K12 - K21 relative to "
-                          "|K|, which vanishes at the stability boundary: it raises 'A(0) is not real' "
-                          "within ~1e-8 (relative) of an exact boundary; reported")
-def test_margin_matrix_near_stability_boundary():
+def test_margin_matrix_is_exact_arbitrarily_close_to_the_eq34_boundary():
+    """K00 = C - C_crit exactly for Model 2 (eq. 32 is linear in C), down to 1e-10 of C.
+
+    (margin_matrix once refused |K| < ~1e-6 kg m^2 here, 'A(0) is not real'; fixed in fa81704.)
+    """
     A, rho, x = 40.0, 0.0, 0.6
     R2 = 2 * 0.5 * 2.0 ** 3 / 3 / A
     C = A * float(cf.model2_critical_c_over_a(R2, rho, x))
     for d in (1e-6, 1e-8, 1e-10):
-        assert stability(model2_system(C * (1 + d), x, rho, A)).margin > 0
+        margin = stability(model2_system(C * (1 + d), x, rho, A)).margin
+        assert margin == pytest.approx(C * d, rel=1e-4)
+
+
+def test_model2_eq34_with_leads_critical_values():
+    """Eq. 34's boundary by spinstab.impedance.limits.critical_values on body.inertia[2]."""
+    from spinstab.impedance.limits import critical_values
+
+    A, rho, x = 40.0, 0.4, 0.6
+    R2 = 2 * 0.5 * 2.0 ** 3 * (1 / 3 + rho + rho ** 2) / A
+    expected = A * float(cf.model2_critical_c_over_a(R2, rho, x))
+    result = critical_values(model2_system(50.0, x, rho, A), "body.inertia[2]", 1.0001 * A, 1.99 * A)
+    assert len(result.critical) == 1
+    assert result.critical[0] == pytest.approx(expected, rel=1e-11)
+    assert result.stable_intervals == [[result.critical[0], 1.99 * A]]
