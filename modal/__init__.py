@@ -24,3 +24,6 @@ from .truncation import (ConvergenceResult, FalseStabilityResult, LimitResult, c
 
 __all__ += ["ConvergenceResult", "FalseStabilityResult", "LimitResult", "convergence",
             "critical_values", "exact_critical_values", "false_stability"]
+from .cli import modal_frequencies_json, modal_limit_json, modal_stability_json
+
+__all__ += ["modal_stability_json", "modal_frequencies_json", "modal_limit_json"]

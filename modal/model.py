@@ -202,7 +202,7 @@ class ModalRoot:
     ----------
     s : complex
         Root, rad/s, body frame, Im s >= 0.
-    kind : {"nutation", "rod"}
+    kind : {"nutation", "rod", "uncoupled"}
     """
 
     s: complex
@@ -727,6 +727,16 @@ class ModalModel:
         with np.errstate(invalid="ignore", divide="ignore"):
             return np.where(tot > 0, hub / tot, 0.0)
 
+    def _hub_share(self, vecs):
+        """Share of all six (three) hub velocities in the block-diagonal kinetic-energy norm."""
+        h, m = self.h, self.h + self.n
+        Y = vecs[:m]
+        Mb = self.mass_matrix
+        hub = np.real(np.einsum("ij,ik,kj->j", Y[:h].conj(), np.diag(np.diag(Mb[:h, :h])), Y[:h]))
+        rods = np.real(np.einsum("ij,ik,kj->j", Y[h:].conj(), Mb[h:, h:], Y[h:]))
+        with np.errstate(invalid="ignore", divide="ignore"):
+            return np.where(hub + rods > 0, hub / (hub + rods), 0.0)
+
     def _null_vector(self, s, scale):
         """Unit right null vector of A~_g(s) (smallest singular vector)."""
         At = self._reduced(s, scale=scale)[0]
@@ -920,7 +930,7 @@ class ModalModel:
             ev, V = ev[mask], V[:, mask]
         return ev, V
 
-    def roots(self, max_frequency: float | None = None) -> list:
+    def roots(self, max_frequency: float | None = None, nutation: NutationResult | None = None) -> list:
         """Natural frequencies with 0 <= Im s <= max_frequency, nutation refined.
 
         Parameters
@@ -928,13 +938,18 @@ class ModalModel:
         max_frequency : float, optional
             Upper end of the band, rad/s; default ``max(3 W, 2 |rigid
             nutation|)`` (the exact model's default).
+        nutation : NutationResult, optional
+            A nutation result of this model already computed.
 
         Returns
         -------
         list of ModalRoot
             Roots with Im s >= 0 and |s| <= max_frequency (|s|: the natural
             frequency, so that overdamped high modes stay out), ascending in
-            frequency. The structural roots (0, and +-jW with
+            frequency; kind "nutation", "rod", or "uncoupled" for rod modes
+            that do not move the hub (equal rods whose motions cancel at the
+            hub: det A does not see them, the exact model does not list
+            them). The structural roots (0, and +-jW with
             free translation) are not reported; rod roots are the plain
             eigenvalues (absolute accuracy ~ u times the largest modal
             frequency squared), the nutation root the refined one.
@@ -945,15 +960,18 @@ class ModalModel:
             K = np.array([[J[2, 2] - J[0, 0], -J[0, 1]], [-J[0, 1], J[2, 2] - J[1, 1]]]) + R / W * np.eye(2)
             wr = W * np.sqrt(abs(np.linalg.det(K) / np.linalg.det(J[:2, :2])))
             max_frequency = max(3 * W, 2 * wr)
-        ev, _ = self.nontrivial_poles()
-        nut = self.nutation()
+        ev, V = self.nontrivial_poles()
+        nut = nutation if nutation is not None else self.nutation(compare_plain=False)
+        hub = self._hub_share(V)
         out = []
-        j_nut = int(np.argmin(np.abs(ev - nut.plain_s))) if len(ev) else -1
+        evu = np.where(ev.imag < 0, ev.conj(), ev)
+        j_nut = int(np.argmin(np.abs(evu - nut.s))) if len(ev) else -1
         tol = 1e-12 * max(np.abs(ev).max() if len(ev) else 1.0, W)
         for j, e in enumerate(ev):
             if j == j_nut or e.imag < -tol or abs(e) > max_frequency:
                 continue
-            out.append(ModalRoot(complex(e.real, abs(e.imag)), "rod"))
+            kind = "uncoupled" if hub[j] < 1e-12 else "rod"
+            out.append(ModalRoot(complex(e.real, abs(e.imag)), kind))
         out.append(ModalRoot(nut.s, "nutation"))
         out.sort(key=lambda r: (r.s.imag, r.s.real))
         return out

@@ -120,9 +120,12 @@ class LimitResult:
     basis: str | None = None
 
     def to_dict(self) -> dict:
-        d = {"method": self.method, "parameter": self.parameter, "lo": self.lo, "hi": self.hi,
-             "critical": [float(c) for c in self.critical], "kinds": list(self.kinds),
-             "stable_intervals": [[float(a), float(b)] for a, b in self.stable_intervals]}
+        """The exact model's limit contract (method, parameter, critical, stable_intervals,
+        range) plus "kinds" and, for the modal model, "modes" and "basis"."""
+        d = {"method": self.method, "parameter": self.parameter,
+             "critical": [float(c) for c in self.critical],
+             "stable_intervals": [[float(a), float(b)] for a, b in self.stable_intervals],
+             "range": [float(self.lo), float(self.hi)], "kinds": list(self.kinds)}
         if self.method == "modal":
             d.update(modes=self.modes, basis=self.basis)
         return d
@@ -576,15 +579,21 @@ class FalseStabilityResult:
                       .stability().margin for p in grid]
                 ax.plot(grid, mv, "--", color=colours[i % len(colours)],
                         label=f"{n} {self.basis} mode{'s' if n > 1 else ''}")
-        for i, n in enumerate(self.modes):
-            for a, b in self.intervals[n]:
-                ax.axvspan(a, b, color=colours[i % len(colours)], alpha=0.12 + 0.06 * i)
         ax.axhline(0, color="grey", lw=0.8)
+        lo_y, hi_y = ax.get_ylim()
+        span = hi_y - lo_y
+        ax.set_ylim(lo_y - 0.06 * span * len(self.modes), hi_y)
+        for i, n in enumerate(self.modes):
+            y = lo_y - 0.06 * span * (i + 0.5)
+            for a, b in self.intervals[n]:
+                ax.plot([a, b], [y, y], color=colours[i % len(colours)], lw=5, solid_capstyle="butt")
+                ax.axvspan(a, b, color=colours[i % len(colours)], alpha=0.06)
+            ax.text(self.lo, y, f" N={n} ", va="center", ha="right", fontsize=7)
         if self.lo > 0 and self.hi / self.lo >= 4:
             ax.set_xscale("log")
         ax.set_xlabel(self.parameter)
         ax.set_ylabel("margin, smallest eigenvalue of K [kg m$^2$]")
-        ax.set_title("false stability of the truncated model (shaded: N-mode stable, exact unstable)",
+        ax.set_title("false stability of the truncated model (bars: N-mode stable, exact unstable)",
                      fontsize=9)
         ax.legend(fontsize=8)
         fig.tight_layout()
