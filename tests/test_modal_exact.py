@@ -3,11 +3,11 @@
 import numpy as np
 import pytest
 
-from spinstab import load_system, set_parameter
+from spinstab import Body, Rod, System, load_system, set_parameter
 from spinstab.modal import ModalModel, convergence, critical_values, false_stability
 
 from conftest import EXAMPLES
-from test_modal_model import STIFF_CASES, axial_pair
+from test_modal_model import STIFF_CASES, axial_pair, radial_pair
 
 
 def exact(name):
@@ -36,6 +36,11 @@ MOBILITY_CASES = {
     "unsymmetric_rotor_h_tip": soft(STIFF_CASES["unsymmetric_rotor"], 60.0),
     "I12": soft(STIFF_CASES["I12"], 50.0),
     "dual_spin_axial_fixed": soft(STIFF_CASES["dual_spin_axial"], 300.0).replace(translation="fixed"),
+    "axial_tip_mass_damped_unequal": System(
+        1.5, Body(300.0, (200.0, 230.0, 330.0)),
+        (Rod("axial", 2.5, 0.8, 400.0, root=0.5, direction="+3", tip_mass=0.6, damping=0.01),
+         Rod("axial", 2.0, 0.8, 300.0, root=-0.4, direction="-3", tip_mass=0.2, damping=0.02)
+         ) + radial_pair(length=3.0, tip_mass=0.3, damping=0.01)),
 }
 
 
@@ -75,6 +80,7 @@ MARGIN_CASES = {
     "unsymmetric_rotor_fixed": soft(STIFF_CASES["unsymmetric_rotor"], 60.0).replace(translation="fixed"),
     "I12": soft(STIFF_CASES["I12"], 50.0),
     "axial": load_system(EXAMPLES / "axial_booms.toml"),
+    "axial_tip_mass_damped_unequal": MOBILITY_CASES["axial_tip_mass_damped_unequal"],
 }
 
 
