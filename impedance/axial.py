@@ -38,29 +38,29 @@ SERIES_LIMIT = 1.5
 LAMBDA_LIMIT = 600.0
 
 
+_SERIES_TERMS = 20
+# _PHI_COEF[n, k] = 1 / (4 n + k)!
+_PHI_COEF = np.array([[1.0 / factorial(4 * n + k) for k in range(8)] for n in range(_SERIES_TERMS)])
+
+
 def phi(kappa, kmax: int = 8) -> np.ndarray:
     """Phi_k(kappa) = sum_n kappa^n / (4n + k)! for k = 0 .. kmax-1 by power series.
 
     Parameters
     ----------
-    kappa : complex array_like, |kappa| <= ~ 50 for full accuracy.
+    kappa : complex array_like
+        |kappa| <= SERIES_LIMIT^4 (~5): 20 terms then reach round-off
+        (the last term is below 1e-60 of the first).
 
     Returns
     -------
     ndarray, shape (kmax,) + np.shape(kappa)
     """
     kappa = np.asarray(kappa, dtype=complex)
-    out = np.zeros((kmax,) + kappa.shape, dtype=complex)
-    for k in range(kmax):
-        term = np.full(kappa.shape, 1.0 / factorial(k), dtype=complex)
-        total = term.copy()
-        for n in range(1, 40):
-            term = term * kappa / ((4 * n + k) * (4 * n + k - 1) * (4 * n + k - 2) * (4 * n + k - 3))
-            total += term
-            if np.all(np.abs(term) <= 1e-17 * np.abs(total)):
-                break
-        out[k] = total
-    return out
+    if np.any(np.abs(kappa) > 16 * SERIES_LIMIT ** 4):
+        raise ValueError("phi: |kappa| too large for the power series")
+    powers = kappa[..., None] ** np.arange(_SERIES_TERMS)
+    return np.moveaxis(powers @ _PHI_COEF[:, :kmax], -1, 0)
 
 
 def _series_response(kappa, beta):
@@ -90,39 +90,42 @@ def _series_response(kappa, beta):
 
 
 def _exponential_response(kappa, beta):
-    """Same as :func:`_series_response`, by the bounded exponential basis (|kappa| large)."""
-    lam = kappa ** 0.25
-    roots = lam * np.array([1, 1j, -1, -1j])
+    """Same as :func:`_series_response`, by the bounded exponential basis (|kappa| large).
+
+    Vectorised: kappa of any shape.
+    """
+    kappa = np.asarray(kappa, dtype=complex)
+    Ls = kappa[..., None] ** 0.25 * np.array([1, 1j, -1, -1j])  # (..., 4) fourth roots
+    xs = np.where(Ls.real > 0, 1.0, 0.0)
+    # basis e_j(x) = exp(L_j (x - x_j)), x_j = 1 if Re L_j > 0 else 0: |e_j| <= 1 on [0, 1]
+    e0 = np.exp(-Ls * xs)
+    e1 = np.exp(Ls * (1.0 - xs))
+    # particular solution y_p = -(g0 + g1 x) / kappa; the homogeneous part satisfies
+    # y_h(0) = g0/kappa, y_h'(0) = g1/kappa, y_h''(1) = 0, y_h'''(1) + beta kappa y_h(1) = 0
+    M = np.stack([e0, Ls * e0, Ls ** 2 * e1, Ls ** 3 * e1 + beta * kappa[..., None] * e1], axis=-2)
+    I0 = (e1 - e0) / Ls                 # integral of exp(L (x - x0)) over [0, 1]
+    I1 = e1 / Ls - I0 / Ls              # integral of x exp(L (x - x0))
     results = []
     for g0, g1 in ((1.0, 0.0), (0.0, 1.0)):
-        # basis e_j(x) = exp(L_j (x - x_j)), x_j = 1 if Re L_j > 0 else 0
-        Ls = roots
-        xs = np.where(Ls.real > 0, 1.0, 0.0)
-        e0 = np.exp(Ls * (0.0 - xs))
-        e1 = np.exp(Ls * (1.0 - xs))
-        # particular solution y_p = -(g0 + g1 x) / kappa; homogeneous part satisfies
-        # y_h(0) = g0/kappa, y_h'(0) = g1/kappa, y_h''(1) = 0, y_h'''(1) + beta kappa y_h(1) = 0
-        M = np.array([e0, Ls * e0, Ls ** 2 * e1, Ls ** 3 * e1 + beta * kappa * e1])
-        rhs = np.array([g0 / kappa, g1 / kappa, 0.0, 0.0], dtype=complex)
-        c = np.linalg.solve(M, rhs)
-        # integrals of exp(L (x - x0)) and x exp(L (x - x0)) over [0, 1]
-        I0 = (e1 - e0) / Ls
-        I1 = e1 / Ls - I0 / Ls
-        y1 = c @ e1 - (g0 + g1) / kappa
-        iy = c @ I0 - (g0 + g1 / 2) / kappa
-        ixy = c @ I1 - (g0 / 2 + g1 / 3) / kappa
+        rhs = np.zeros(kappa.shape + (4,), dtype=complex)
+        rhs[..., 0] = g0 / kappa
+        rhs[..., 1] = g1 / kappa
+        c = np.linalg.solve(M, rhs[..., None])[..., 0]
+        y1 = np.sum(c * e1, axis=-1) - (g0 + g1) / kappa
+        iy = np.sum(c * I0, axis=-1) - (g0 + g1 / 2) / kappa
+        ixy = np.sum(c * I1, axis=-1) - (g0 / 2 + g1 / 3) / kappa
         results.append((iy, ixy, y1))
     return results
 
 
-def cantilever_response(kappa: complex, eps_t: complex, rho: float, beta: float) -> np.ndarray:
+def cantilever_response(kappa, eps_t, rho: float, beta: float) -> np.ndarray:
     """Mass-weighted integrals of the axial-rod solutions for one circular component.
 
     Parameters
     ----------
-    kappa : complex
+    kappa : complex or array_like
         -(sigma/W)^2 / eps~ (Kulla's lambda^4).
-    eps_t : complex
+    eps_t : complex or array_like (broadcast with kappa)
         eps (1 + tau s).
     rho : float
         r / l.
@@ -131,31 +134,36 @@ def cantilever_response(kappa: complex, eps_t: complex, rho: float, beta: float)
 
     Returns
     -------
-    ndarray, complex, shape (3,)
+    ndarray, complex, shape (3,) + np.shape(kappa)
         (Y0, Y1, Y2) = (<y*>, <(rho+x) y*> = <y**>, <(rho+x) y**>) for the
         forcings F = 1 (y*) and F = rho + x (y**), with
         <f> = (int_0^1 f dx + beta f(1)) / (1 + beta).
     """
-    kappa = complex(kappa)
-    lam = abs(kappa) ** 0.25
-    if lam > LAMBDA_LIMIT:
-        raise NumericalError(f"axial rod: |lambda| = {lam:.3g} exceeds {LAMBDA_LIMIT:g}; the frequency "
+    shape = np.shape(kappa)
+    kappa = np.atleast_1d(np.asarray(kappa, dtype=complex))
+    lam = np.abs(kappa) ** 0.25
+    if np.any(lam > LAMBDA_LIMIT):
+        raise NumericalError(f"axial rod: |lambda| = {lam.max():.3g} exceeds {LAMBDA_LIMIT:g}; the frequency "
                              "is too high for the closed form (reduce the frequency band)")
-    if lam < SERIES_LIMIT:
-        (iy1, ixy1, y11), (iyx, ixyx, y1x) = _series_response(kappa, beta)
-    else:
-        (iy1, ixy1, y11), (iyx, ixyx, y1x) = _exponential_response(kappa, beta)
-    # y* = (1-forcing solution) / eps~, y** = (rho * y_1 + y_x) / eps~
-    def avg(i, y1):
-        return (i + beta * y1) / (1 + beta)
+    series = lam < SERIES_LIMIT
+    parts = np.zeros((2, 3) + kappa.shape, dtype=complex)  # (forcing 1 | x, (int y, int x y, y(1)))
+    for mask, fn in ((series, _series_response), (~series, _exponential_response)):
+        if np.any(mask):
+            res = fn(kappa[mask], beta)
+            for f in range(2):
+                for q in range(3):
+                    parts[f, q][mask] = res[f][q]
+    (iy1, ixy1, y11), (iyx, ixyx, y1x) = parts
 
     def avg_r(i, ix, y1):
         return (rho * i + ix + beta * (1 + rho) * y1) / (1 + beta)
 
-    Y0 = avg(iy1, y11)
+    # y* = (1-forcing solution) / eps~, y** = (rho * y_1 + y_x) / eps~
+    Y0 = (iy1 + beta * y11) / (1 + beta)
     Y1 = avg_r(iy1, ixy1, y11)
-    Y2 = rho * avg_r(iy1, ixy1, y11) + avg_r(iyx, ixyx, y1x)
-    return np.array([Y0, Y1, Y2]) / eps_t
+    Y2 = rho * Y1 + avg_r(iyx, ixyx, y1x)
+    return (np.stack([Y0, Y1, Y2]) / np.reshape(eps_t, np.shape(eps_t) if np.ndim(eps_t) == 0
+                                                else kappa.shape)).reshape((3,) + shape)
 
 
 def axial_impedance(s, spin_rate: float, epsilon: float, rho: float, beta: float, tau: float,
@@ -187,31 +195,27 @@ def axial_impedance(s, spin_rate: float, epsilon: float, rho: float, beta: float
     """
     s = np.asarray(s, dtype=complex)
     W, l, d = spin_rate, length, sign
+    eps_t = epsilon * (1.0 + tau * s)
+    # per circular component k: rows (M_k, K_k), columns (Omega_k, C_k);
+    # K_k = f [-C_k Y0 + i k d l Omega_k Y1],  M_k = f [-i k d l C_k Y1 - l^2 Omega_k Y2]
+    B = {}
+    for k in (1, -1):
+        sig = s + 1j * k * W
+        Y0, Y1, Y2 = cantilever_response(-(sig / W) ** 2 / eps_t, eps_t, rho, beta)
+        f = mass * sig ** 3 / W ** 2
+        B[k] = ((-f * l * l * Y2, -1j * k * d * f * l * Y1), (1j * k * d * f * l * Y1, -f * Y0))
     out = np.zeros(s.shape + (6, 6), dtype=complex)
-    U = np.array([[1.0, 1.0j], [1.0, -1.0j]])  # (x1, x2) -> (x+, x-)
-    Uinv = np.linalg.inv(U)
-    for idx in np.ndindex(s.shape):
-        sv = s[idx]
-        eps_t = epsilon * (1.0 + tau * sv)
-        # blocks in circular components: rows (M_k, K_k), columns (Omega_k, C_k)
-        blocks = []
-        for k in (1, -1):
-            sig = sv + 1j * k * W
-            kappa = -(sig / W) ** 2 / eps_t
-            Y0, Y1, Y2 = cantilever_response(kappa, eps_t, rho, beta)
-            f = mass * sig ** 3 / W ** 2
-            # K_k = f [-C_k Y0 + i k d l Omega_k Y1];  M_k = f [-i k d l C_k Y1 - l^2 Omega_k Y2]
-            blocks.append(np.array([[-f * l * l * Y2, -1j * k * d * f * l * Y1],
-                                    [1j * k * d * f * l * Y1, -f * Y0]]))
-        Bp, Bm = blocks
-        # assemble per (row quantity, column quantity): X_real = Uinv diag(X+, X-) U
-        M = np.zeros((4, 4), dtype=complex)  # rows (M1, M2, K1, K2), cols (O1, O2, c1, c2)
-        for r in range(2):
-            for c in range(2):
-                D = np.diag([Bp[r, c], Bm[r, c]])
-                M[2 * r:2 * r + 2, 2 * c:2 * c + 2] = Uinv @ D @ U
-        sel = [0, 1, 3, 4]
-        out[idx][np.ix_(sel, sel)] = M
+    # back to components 1, 2: with x_k = x1 + i k x2 and y_k = B_k x_k,
+    # y1 = (y+ + y-)/2, y2 = (y+ - y-)/(2i)
+    idx = ((0, 1), (3, 4))  # (M1, M2) / (Omega1, Omega2) and (K1, K2) / (c1, c2)
+    for r in range(2):
+        for c in range(2):
+            bp, bm = B[1][r][c], B[-1][r][c]
+            (i1, i2), (j1, j2) = idx[r], idx[c]
+            out[..., i1, j1] = 0.5 * (bp + bm)
+            out[..., i1, j2] = 0.5j * (bp - bm)
+            out[..., i2, j1] = -0.5j * (bp - bm)
+            out[..., i2, j2] = 0.5 * (bp + bm)
     return out
 
 

@@ -102,27 +102,35 @@ class ImpedanceModel:
         self.W = system.spin_rate
         self.dofs = DOFS[system.translation]
         self._rods = []
+        solvers = {}  # equal rods (same eps, rho, beta, damping) share one solver and its Z
         for fr in system.rod_frames:
             rod = fr.rod
             mass = rod.mass + rod.tip_mass
             if rod.kind == RADIAL:
-                solver = RadialRodSolver(fr.epsilon, fr.rho, fr.tip_mass_ratio,
-                                         rod.damping * self.damping_scale * self.W)
-                self._rods.append(("radial", fr, solver, mass, azimuth_transform(fr.phi)))
+                key = (fr.epsilon, fr.rho, fr.tip_mass_ratio, rod.damping * self.damping_scale * self.W)
+                if key not in solvers:
+                    solvers[key] = RadialRodSolver(*key)
+                self._rods.append(("radial", fr, solvers[key], mass, azimuth_transform(fr.phi)))
             else:
                 self._rods.append(("axial", fr, None, mass, None))
         self._rot = rotor_impedance(system)
 
     # -- matrices -----------------------------------------------------------------
 
-    def rod_impedance(self, index: int, s) -> np.ndarray:
+    def rod_impedance(self, index: int, s, _zcache=None) -> np.ndarray:
         """Elastic impedance of rod ``index`` in body axes, shape np.shape(s) + (6, 6)."""
         kind, fr, solver, mass, T = self._rods[index]
         s = np.asarray(s, dtype=complex)
         rod = fr.rod
         if kind == "radial":
             p = s / self.W
-            A = radial_impedance(solver.z_integrals(p), p, mass, rod.length, fr.h, self.W)
+            if _zcache is None:
+                Z = solver.z_integrals(p)
+            else:
+                Z = _zcache.get(id(solver))
+                if Z is None:
+                    Z = _zcache[id(solver)] = solver.z_integrals(p)
+            A = radial_impedance(Z, p, mass, rod.length, fr.h, self.W)
             return T @ A @ T.T
         return axial_impedance(s, self.W, fr.epsilon, fr.rho, fr.tip_mass_ratio,
                                rod.damping * self.damping_scale, mass, rod.length, fr.sign)
@@ -136,8 +144,9 @@ class ImpedanceModel:
         s = np.asarray(s, dtype=complex)
         A = rigid_impedance(self.system, s) + self._rot
         if elastic_scale != 0.0:
+            zcache = {}
             for i in range(len(self._rods)):
-                A = A + elastic_scale * self.rod_impedance(i, s)
+                A = A + elastic_scale * self.rod_impedance(i, s, zcache)
         return A
 
     def active(self, s, elastic_scale: float = 1.0) -> np.ndarray:

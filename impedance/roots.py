@@ -263,13 +263,22 @@ class RootFinder:
     # -- continuation ----------------------------------------------------------------------
 
     def continue_in_damping(self, s_undamped, steps=8):
-        """Follow an undamped root to the configured damping; returns (s, converged)."""
-        s = complex(s_undamped)
+        """Follow an undamped root to the configured damping; returns (s, converged).
+
+        One secant solve at full damping first (light damping moves roots
+        little); accepted when it converges within a tenth of |s| of the
+        start, else the damping is stepped up in ``steps`` increments.
+        """
+        s0 = complex(s_undamped)
         if not self.damped_any:
+            return s0, True
+        full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0))
+        s, ok = _secant(full, s0, s0 * (1 + 1e-6) + 1e-9 * self.W)
+        if ok and abs(s - s0) <= 0.1 * max(abs(s0), 1e-6 * self.W):
             return s, True
-        ok = True
+        s = s0
         for alpha in np.linspace(0, 1, steps + 1)[1:]:
-            D = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=alpha))
+            D = full if alpha == 1 else CharacteristicFunction(ImpedanceModel(self.system, damping_scale=alpha))
             s, ok = _secant(D, s, s * (1 + 1e-6) + 1e-9 * self.W)
         return s, ok
 
