@@ -217,3 +217,15 @@ def test_modal_critical_values_agree_with_the_exact_boundary_procedure():
     fast = set_parameter(system, "spin_rate", 7.0)
     assert exact("stability")(fast).supercritical_rods == [0, 1]
     assert ModalModel(fast, 8).stability().supercritical_rods == [0, 1]
+
+
+def test_convergence_of_the_signed_nutation_frequency():
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    c = convergence(system, "nutation", modes=[2, 4, 8, 16])
+    assert c.exact < 0  # retrograde beyond the limit, in the exact model too
+    for b in ("cantilever", "rotating"):
+        assert all(v < 0 for v in c.values[b])
+        assert all(e1 > e2 for e1, e2 in zip(c.errors[b], c.errors[b][1:]))
+        assert c.monotone[b]
+    # measured: 16 modes 3.6e-7 (cantilever), 2.5e-9 (rotating)
+    assert c.errors["cantilever"][-1] < 1e-6 and c.errors["rotating"][-1] < 1e-8
