@@ -243,3 +243,19 @@ def cantilever_eigenvalues(beta: float, count: int = 3) -> np.ndarray:
             if len(roots) == count:
                 break
     return np.array(roots)
+
+
+def damped_axial_poles(omega_n: float, spin_rate: float, tau: float) -> list:
+    """Damped decoupled roots s (rad/s, body frame) of an axial rod mode of frequency omega_n.
+
+    The circular component k has its poles where (s + i k W)^2 = -omega_n^2 (1 + tau s)
+    (damping in the body frame): a quadratic in s, solved exactly. Returns the roots
+    with Im s >= 0 near omega_n - W and omega_n + W (|.| for a supercritical rod).
+    """
+    out = []
+    W = spin_rate
+    for k in (1, -1):
+        # s^2 + (2 i k W + omega_n^2 tau) s + (omega_n^2 - W^2) = 0
+        r = np.roots([1.0, 2j * k * W + omega_n ** 2 * tau, omega_n ** 2 - W ** 2])
+        out += [complex(x.real, x.imag) for x in r]
+    return out

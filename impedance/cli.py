@@ -71,11 +71,14 @@ def _cmd_frequencies(args):
         print_json(out)
         return 0
     print(f"{args.config}: natural frequencies, body frame ({out['method']})")
-    rows = [(f"{r['frequency']:.10g}", f"{r['s'][0]:.4e}", f"{r['damping_ratio']:.3e}", r["kind"])
-            for r in out["roots"]]
+    def num(v, fmt):
+        return "unresolved" if v is None else format(v, fmt)
+
+    rows = [(num(r["frequency"], ".10g"), num(r["s"][0] if r["s"] else None, ".4e"),
+             num(r.get("damping_ratio"), ".3e"), r["kind"]) for r in out["roots"]]
     print(table(rows, ["frequency [rad/s]", "growth rate [1/s]", "damping ratio", "kind"]))
     n = out["nutation"]
-    print(f"nutation: {n['frequency']:.10g} rad/s, growth rate {n['growth_rate']:.4e} 1/s"
+    print(f"nutation: {num(n['frequency'], '.10g')} rad/s, growth rate {num(n['growth_rate'], '.4e')} 1/s"
           + (f", {n['direction']}" if "direction" in n else ""))
     if out.get("decoupled"):
         print("decoupled rod frequencies (poles of det A), rad/s:")
@@ -89,7 +92,8 @@ def _cmd_limit(args):
     lo, hi = args.range
     if args.method == "modal":
         _check_modes(args)
-        out = _modal("modal_limit_json")(system, args.vary, lo, hi, args.modes, args.basis)
+        out = _modal("modal_limit_json")(system, args.vary, lo, hi, args.modes, args.basis,
+                                         samples=args.points)
     else:
         out = critical_values(system, args.vary, lo, hi, points=args.points).to_dict()
     if args.json:

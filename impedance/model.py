@@ -172,7 +172,8 @@ class ImpedanceModel:
             S = S - A0[np.ix_(rot, tr)] @ np.linalg.solve(A0[np.ix_(tr, tr)], A0[np.ix_(tr, rot)])
         K = _J2T @ S / self.W
         # checked against the inertia scale, not |K|: K vanishes at a stability boundary
-        scale = np.trace(self.system.mass_properties.inertia)
+        # (and against |K| where K is large: next to a supercritical axial rod K has a pole)
+        scale = max(np.trace(self.system.mass_properties.inertia), np.abs(K).max())
         if np.abs(K.imag).max() > 1e-9 * scale:
             raise NumericalError(f"A(0) is not real: imaginary part {np.abs(K.imag).max():.3g} kg m^2")
         K = K.real

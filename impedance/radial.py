@@ -261,6 +261,38 @@ class RadialRodSolver:
             nu[i] = x1
         return np.sqrt(nu * self.epsilon)
 
+    def damped_pole(self, omega_over_w: float, plane: str) -> complex:
+        """The damped decoupled root p = s/W near the undamped frequency omega/W.
+
+        Secant iteration in the complex plane on the reciprocal of a generic
+        response of the rod, eps (1 + tau_w p) P + Q + (p^2 - shift) R, from
+        p = j omega/W (a quadratic eigenvalue of the damped rod).
+        """
+        shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
+        n = max(self.coefficients_needed(2.0 ** np.ceil(np.log2(max(omega_over_w, 1e-3))), shift), 48)
+        rng = np.random.default_rng(12345)
+        u, b = rng.standard_normal(n), rng.standard_normal(n)
+        b[:3] = 0.0
+
+        def q(p):
+            L = self._matrices(n, np.array([p]), shift)[0]
+            return 1.0 / (u @ np.linalg.solve(L, b))
+
+        x1 = 1j * omega_over_w
+        if self.tau_w == 0.0:
+            return x1
+        x0 = x1 * (1 + 1e-7)
+        f0, f1 = q(x0), q(x1)
+        for _ in range(50):
+            if f1 == f0:
+                break
+            x0, x1 = x1, x1 - f1 * (x1 - x0) / (f1 - f0)
+            f0, f1 = f1, q(x1)
+            if abs(x1 - x0) <= 1e-14 * abs(x1):
+                return complex(x1)
+        raise NumericalError(f"damped decoupled frequency near {omega_over_w:g} W not converged "
+                             f"(eps = {self.epsilon:g}, tau W = {self.tau_w:g})")
+
 
 @lru_cache(maxsize=256)
 def _operators(rho: float, beta: float, n: int):

@@ -40,7 +40,7 @@ import scipy.optimize
 
 from ..errors import NumericalError
 from ..system import RADIAL
-from .axial import cantilever_eigenvalues
+from .axial import cantilever_eigenvalues, damped_axial_poles
 from .model import ImpedanceModel
 
 
@@ -168,9 +168,9 @@ class CharacteristicFunction:
         return d
 
 
-def _phase(n_dof: int) -> complex:
-    # det of n x n at s = j omega is j^(n - 2) times real (after the two 1/s columns)
-    return (-1j) ** (n_dof - 2)
+def _phase(n_dof: int, n_divided: int) -> complex:
+    # det of n x n at s = j omega is j^(n - n_divided) times real (after the 1/s columns)
+    return (-1j) ** (n_dof - n_divided)
 
 
 def _band_grid(poles, wmax, n=200):
@@ -186,16 +186,51 @@ def _band_grid(poles, wmax, n=200):
 
 
 def _secant(f, s0, s1, tol=1e-14, maxit=60):
+    """Complex secant iterations from (s0, s1), vectorised: arrays of starts solve together.
+
+    Returns (s, converged) (arrays, or scalars for scalar input). A secant step
+    approximates Newton's step on log f, which moves away from poles of f.
+    """
+    scalar = np.ndim(s0) == 0
+    s0 = np.atleast_1d(np.asarray(s0, dtype=complex)).copy()
+    s1 = np.atleast_1d(np.asarray(s1, dtype=complex)).copy()
     f0, f1 = f(s0), f(s1)
+    done = np.zeros(s0.shape, bool)
     for _ in range(maxit):
-        if f1 == f0:
+        act = ~done & (f1 != f0) & np.isfinite(f1)
+        if not act.any():
             break
-        s2 = s1 - f1 * (s1 - s0) / (f1 - f0)
-        s0, f0 = s1, f1
-        s1, f1 = s2, f(s2)
-        if abs(s1 - s0) <= tol * max(abs(s1), 1e-300):
-            return s1, True
-    return s1, abs(f1) < 1e-10
+        s2 = s1[act] - f1[act] * (s1[act] - s0[act]) / (f1[act] - f0[act])
+        s0[act], f0[act] = s1[act], f1[act]
+        s1[act], f1[act] = s2, f(s2)
+        conv = np.abs(s1 - s0) <= tol * np.maximum(np.abs(s1), 1e-300)
+        done |= act & conv
+    ok = done | (np.abs(f1) < 1e-10)
+    if scalar:
+        return s1[0], bool(ok[0])
+    return s1, ok
+
+
+def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
+    """Vectorised Illinois (modified regula falsi) refinement of brackets [a, b] of real g."""
+    a, b, fa, fb = (np.array(v, dtype=float) for v in (a, b, fa, fb))
+    done = np.zeros(a.shape, bool)
+    for _ in range(maxit):
+        act = ~done
+        if not act.any():
+            break
+        c = b[act] - fb[act] * (b[act] - a[act]) / (fb[act] - fa[act])
+        lo, hi = np.minimum(a[act], b[act]), np.maximum(a[act], b[act])
+        c = np.where((c > lo) & (c < hi), c, 0.5 * (lo + hi))
+        fc = g(c)
+        aa, bb, ffa, ffb = a[act], b[act], fa[act], fb[act]
+        flip = fc * ffb < 0
+        aa = np.where(flip, bb, aa)
+        ffa = np.where(flip, ffb, 0.5 * ffa)
+        bb, ffb = c, fc
+        a[act], b[act], fa[act], fb[act] = aa, bb, ffa, ffb
+        done[act] = (np.abs(bb - aa) <= xtol * np.abs(bb)) | (fc == 0)
+    return b
 
 
 class RootFinder:
@@ -208,6 +243,7 @@ class RootFinder:
         self.damped_any = any(r.damping > 0 for r in system.rods)
         self.decoupled = decoupled_frequencies(system)
         self.poles = sorted(f for d in self.decoupled for f in d["frequencies"])
+        self._damped_poles = None
         J = system.mass_properties.inertia
         wr = self.rigid_nutation_frequency()
         self.max_frequency = float(max_frequency) if max_frequency else float(
@@ -230,7 +266,7 @@ class RootFinder:
     def _real_function(self, D, omega, on_axis=True):
         poles = np.array(self.poles)
         s = 1j * omega if on_axis else omega + 0j
-        v = D(s) * (_phase(D.n) if on_axis else 1.0)
+        v = D(s) * (_phase(D.n, 2 if D.free else 1) if on_axis else 1.0)
         w2 = -(s * s).real
         fac = np.prod((poles[None, :] ** 2 - np.atleast_1d(w2)[:, None]) / poles[None, :] ** 2, axis=1) \
             if len(poles) else 1.0
@@ -251,35 +287,118 @@ class RootFinder:
                 if ratio.size and ratio.max() > 1e-7:
                     raise NumericalError("det A(j omega) of the undamped system is not real: "
                                          f"{ratio.max():.2e} relative at {grid[far][np.argmax(ratio)]:.6g} rad/s")
-            g = lambda w: self._real_function(D, np.array([w]), on_axis)[0][0]
-            for a, b, fa, fb in zip(grid[:-1], grid[1:], f[:-1], f[1:]):
-                if fa * fb < 0:
-                    r = scipy.optimize.brentq(g, a, b, xtol=1e-15 * b, rtol=4 * np.finfo(float).eps)
-                    if on_axis and any(abs(r - p) <= 1e-9 * p for p in self.poles):
-                        continue  # an uncoupled rod mode cancelling a repeated pole
-                    out.append(1j * r if on_axis else r + 0j)
+            sign_change = np.nonzero(f[:-1] * f[1:] < 0)[0]
+            if not sign_change.size:
+                continue
+            r = _illinois(lambda w: self._real_function(D, w, on_axis)[0], grid[sign_change],
+                          grid[sign_change + 1], f[sign_change], f[sign_change + 1])
+            for x in np.sort(r):
+                if on_axis and any(abs(x - p) <= 1e-9 * p for p in self.poles):
+                    continue  # an uncoupled rod mode cancelling a repeated pole
+                out.append(1j * x if on_axis else x + 0j)
         return out
 
     # -- continuation ----------------------------------------------------------------------
 
+    def damped_poles(self):
+        """Pairs (undamped frequency, damped root s) of the decoupled rod frequencies (rad/s)."""
+        if self._damped_poles is not None:
+            return self._damped_poles
+        pairs = []
+        model = ImpedanceModel(self.system)
+        for entry, (kind, fr, solver, _, _) in zip(self._decoupled_by_rod(), model._rods):
+            for plane, freqs in entry:
+                if kind == RADIAL:
+                    pairs += [(f, self.W * solver.damped_pole(f / self.W, plane)) for f in freqs]
+                else:
+                    rod = fr.rod
+                    wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
+                        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+                    cands = [c for w in wn for c in damped_axial_poles(w, self.W, rod.damping)]
+                    for f in freqs:
+                        c = min(cands, key=lambda z: abs(complex(z.real, abs(z.imag)) - 1j * f))
+                        pairs.append((f, complex(c.real, abs(c.imag))))
+        self._damped_poles = pairs
+        return pairs
+
+    def _decoupled_by_rod(self):
+        by_rod = {}
+        for d in self.decoupled:
+            by_rod.setdefault(d["rod"], []).append((d["plane"], d["frequencies"]))
+        return [by_rod[i] for i in sorted(by_rod)]
+
+    def _pole_order(self, D, wp, side):
+        """Effective order of the pole of the undamped D at j wp (>= 1), probed on one side."""
+        d1, d2 = 1e-9 * wp, 1e-8 * wp
+        a = abs(D(np.array([1j * (wp + side * d1)]))[0])
+        b = abs(D(np.array([1j * (wp + side * d2)]))[0])
+        return max(1, int(round(np.log10(a / b))))
+
+    def _near_pole(self, r):
+        """Continue an undamped root lying close to a pole: the pole is factored out of D."""
+        pairs = self.damped_poles()
+        wp, sp = min(pairs, key=lambda q: abs(1j * q[0] - r))
+        undampedD = CharacteristicFunction(self.undamped)
+        side = -1.0 if r.imag > wp else 1.0
+        k = self._pole_order(undampedD, wp, side)
+        full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0))
+        scale = self.W
+
+        def Dp(x):
+            return full(x) * ((x - sp) / scale) ** k
+
+        guess = sp + (r - 1j * wp)
+        s, ok = _secant(Dp, guess, guess + 1e-3 * (r - 1j * wp))
+        if ok and abs(s - sp) > 1e-3 * abs(r - 1j * wp):
+            return s, True
+        return s, False
+
     def continue_in_damping(self, s_undamped, steps=8):
-        """Follow an undamped root to the configured damping; returns (s, converged).
+        """Follow undamped roots (array) to the configured damping; returns (s, converged).
 
         One secant solve at full damping first (light damping moves roots
-        little); accepted when it converges within a tenth of |s| of the
-        start, else the damping is stepped up in ``steps`` increments.
+        little), accepted where it converges within a tenth of |s| of the
+        start; the others are stepped up in damping in ``steps`` increments.
         """
-        s0 = complex(s_undamped)
-        if not self.damped_any:
-            return s0, True
+        s0 = np.atleast_1d(np.asarray(s_undamped, dtype=complex))
+        if not self.damped_any or not s0.size:
+            return s0, np.ones(s0.shape, bool)
+        # roots within 2% of a pole are weakly coupled rod modes: the damped pole moves
+        # them; continue those with the pole factored out
+        poles = np.asarray(self.poles, dtype=float)
+        if poles.size:
+            dpole = np.min(np.abs(s0[:, None] - 1j * poles[None, :]), axis=1)
+            near = (dpole < 0.02 * np.abs(s0)) & (np.abs(s0.real) == 0)
+        else:
+            near = np.zeros(s0.shape, bool)
+        if near.any():
+            s_far, ok_far = self.continue_in_damping(s0[~near], steps) if (~near).any() else (s0[:0], near[:0])
+            out, ok = np.empty_like(s0), np.empty(s0.shape, bool)
+            out[~near], ok[~near] = s_far, ok_far
+            for i in np.nonzero(near)[0]:
+                out[i], ok[i] = self._near_pole(s0[i])
+            return out, ok
+        # a root may move by at most a quarter of its distance to the nearest other root
+        # (undamped roots and poles) in one solve, or it may have jumped to a neighbour
+        others = np.concatenate([s0, 1j * np.asarray(self.poles, dtype=float)])
+        sep = np.array([np.min(np.abs(others[np.abs(others - x) > 0] - x), initial=abs(x)) for x in s0])
+        sep = np.maximum(sep, 1e-6 * self.W)
         full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0))
         s, ok = _secant(full, s0, s0 * (1 + 1e-6) + 1e-9 * self.W)
-        if ok and abs(s - s0) <= 0.1 * max(abs(s0), 1e-6 * self.W):
-            return s, True
-        s = s0
-        for alpha in np.linspace(0, 1, steps + 1)[1:]:
-            D = full if alpha == 1 else CharacteristicFunction(ImpedanceModel(self.system, damping_scale=alpha))
-            s, ok = _secant(D, s, s * (1 + 1e-6) + 1e-9 * self.W)
+        good = ok & (np.abs(s - s0) <= 0.25 * sep)
+        n_steps = steps
+        while not good.all():
+            t, okt = s0[~good], np.ones((~good).sum(), bool)
+            moved_ok = np.ones(t.shape, bool)
+            for alpha in np.linspace(0, 1, n_steps + 1)[1:]:
+                D = full if alpha == 1 else CharacteristicFunction(ImpedanceModel(self.system, damping_scale=alpha))
+                t1, okt = _secant(D, t, t * (1 + 1e-6) + 1e-9 * self.W)
+                moved_ok &= np.abs(t1 - t) <= 0.25 * sep[~good]
+                t = t1
+            s[~good], ok[~good] = t, okt
+            if moved_ok.all() or n_steps >= 256:
+                break
+            n_steps *= 4
         return s, ok
 
     def nutation_root(self, steps=16):
@@ -304,52 +423,55 @@ class RootFinder:
         v = vh[-1].conj()
         return "prograde" if (v[0] * np.conj(v[1])).imag > 0 else "retrograde"
 
-    def participation(self, s, model) -> float:
-        """Hub transverse-rotation participation of the mode at root s (0..1-ish).
+    def participation(self, s, model) -> np.ndarray:
+        """Hub transverse-rotation participation of the modes at roots s (array; 0..1-ish).
 
         ``|y^T G v| / |y^T A'(s) v|`` (v, y the right and left null vectors of
         A(s), G the rigid composite's inertia metric diag(I1, I2, I3, M, M, M),
         A' = dA/ds: exactly 1 for a rigid-body mode, small for a rod-dominated
         one), times the share of (Omega1, Omega2) in v's kinetic metric.
         """
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
         A = model.active(s)
         u, _, vh = np.linalg.svd(A)
-        v, y = vh[-1].conj(), u[:, -1].conj()
+        v, y = vh[:, -1, :].conj(), u[:, :, -1].conj()
         mp = self.system.mass_properties
         G = np.array([mp.inertia[0, 0], mp.inertia[1, 1], mp.inertia[2, 2]] + [mp.mass] * 3)[list(model.dofs)]
-        h = 1e-6 * max(abs(s), 1e-3 * self.W)
-        dA = (model.active(s + h) - model.active(s - h)) / (2 * h)
-        P = abs(y @ (G * v)) / max(abs(y @ dA @ v), 1e-300)
+        h = 1e-6 * np.maximum(np.abs(s), 1e-3 * self.W)
+        dA = (model.active(s + h) - model.active(s - h)) / (2 * h)[:, None, None]
+        P = np.abs(np.einsum("ri,i,ri->r", y, G, v)) / np.maximum(
+            np.abs(np.einsum("ri,rij,rj->r", y, dA, v)), 1e-300)
         metric = G * np.abs(v) ** 2
-        return float(P * (metric[0] + metric[1]) / metric.sum())
+        return P * (metric[:, 0] + metric[:, 1]) / metric.sum(axis=1)
 
     def solve(self) -> FrequencyResult:
-        undamped = self.undamped_roots()
+        undamped = np.array(self.undamped_roots(), dtype=complex)
+        if not undamped.size:
+            undamped = np.array([self.nutation_root()])
         # the nutation mode: the root whose mode is the hub's transverse rotation, i.e. the
-        # largest participation; the root continued from the rigid body is a candidate too
-        try:
+        # largest participation; if no root is clearly hub-dominated, the root continued from
+        # the rigid-body nutation decides
+        scores = self.participation(undamped, self.undamped)
+        i_nut = int(np.argmax(scores))
+        if scores[i_nut] < 0.3:
             cont = self.nutation_root()
             cont = complex(abs(cont.real), abs(cont.imag))
-            if not any(abs(r - cont) <= 1e-8 * max(abs(cont), 1e-9 * self.W) for r in undamped):
-                undamped.append(cont)
-        except NumericalError:
-            pass
-        if not undamped:
-            raise NumericalError(f"no root of det A below {self.max_frequency:g} rad/s: raise max_frequency")
-        scores = [self.participation(r, self.undamped) for r in undamped]
-        i_nut = int(np.argmax(scores))
-        model = ImpedanceModel(self.system)
-        result = []
-        for i, r in enumerate(undamped):
-            s, ok = self.continue_in_damping(r)
-            if not ok:
-                raise NumericalError(f"root continuation in damping did not converge from s = {r:.6g}")
-            s = complex(s.real, abs(s.imag))
-            result.append(Root(s, "nutation" if i == i_nut else "rod"))
+            dist = np.abs(undamped - cont)
+            if dist.min() <= 1e-8 * max(abs(cont), 1e-9 * self.W):
+                i_nut = int(np.argmin(dist))
+            else:
+                undamped = np.append(undamped, cont)
+                i_nut = undamped.size - 1
+        s_all, ok = self.continue_in_damping(undamped)
+        if not np.all(ok):
+            bad = undamped[~ok]
+            raise NumericalError(f"root continuation in damping did not converge from s = {bad[:3]}")
+        result = [Root(complex(x.real, abs(x.imag)), "nutation" if i == i_nut else "rod")
+                  for i, x in enumerate(s_all)]
         result.sort(key=lambda r: (r.s.imag, r.s.real))
         nut = next(r for r in result if r.kind == "nutation")
         mode = NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
-                            direction=self.direction(nut.s, model))
+                            direction=self.direction(nut.s, ImpedanceModel(self.system)))
         return FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
                                max_frequency=self.max_frequency)
 
