@@ -48,6 +48,11 @@ TAIL_TOLERANCE = 1e-13
 ROUNDOFF_FLOOR = 1e-11
 
 
+#: Verified coefficient counts shared between solvers: (rho, beta, tau W, plane shift,
+#: |s/W| bound) -> [(eps, n), ...].
+_VERIFIED: dict = {}
+
+
 class RadialRodSolver:
     """Spectral solver of eq. 9a/9b for one radial rod.
 
@@ -131,7 +136,16 @@ class RadialRodSolver:
         for pm, n in self._verified.get(key, ()):
             if pmax <= pm:
                 return n
-        test = np.array([0.0, pmax * np.exp(0.25j * np.pi)])
+        # A rod of the same rho, beta, damping and band, verified at an eps no larger than
+        # this one, needs at least as many coefficients (the root boundary layer, of width
+        # ~ sqrt(eps), only widens with eps): reuse its n (sweeps of spin or stiffness).
+        gkey = (self.rho, self.beta, self.tau_w, shift, pmax)
+        known = [n for e, n in _VERIFIED.get(gkey, ()) if e <= self.epsilon]
+        if known:
+            n = min(known)
+            self._verified.setdefault(key, []).append((pmax, n))
+            return n
+        test = np.array([0.0, pmax * np.exp(0.25j * np.pi)]) if pmax > 0 else np.zeros(1)
         n = self._n_guess
         a, g = self._solve_n(n, test, shift)
         prev = np.inf
@@ -155,6 +169,9 @@ class RadialRodSolver:
                 self._verified.setdefault(key, []).append((pmax, n))
                 self._verified[key].sort()
                 self._n_guess = n
+                entries = _VERIFIED.setdefault(gkey, [])
+                entries.append((self.epsilon, n))
+                del entries[:-64]
                 return n
             n, a, g, prev = 2 * n, a2, g2, diff
 
