@@ -21,7 +21,7 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from spinstab import Body, Rod, System, set_parameter  # noqa: E402
-from spinstab.impedance import ImpedanceModel, critical_values, natural_frequencies  # noqa: E402
+from spinstab.impedance import ImpedanceModel, campbell, critical_values, natural_frequencies  # noqa: E402
 from spinstab.impedance.radial import RadialRodSolver  # noqa: E402
 
 
@@ -69,6 +69,8 @@ def main():
 
     med, mn, _ = timeit(sweep, 3)
     rows.append(("100-speed sweep of the margin matrix", med, mn, 1.0))
+    med, mn, _ = timeit(lambda: campbell(system, speeds), 1)
+    rows.append(("100-speed Campbell sweep (all roots)", med, mn, 1.0))
 
     def cantilever():
         out = []

@@ -211,6 +211,18 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60):
     return s1, ok
 
 
+def _clusters(crossing, touching, rtol=1e-7):
+    """Merge nearby roots: [(x, multiplicity)], crossings counted, a touching cluster at least 2."""
+    items = sorted([(x, 0) for x in crossing] + [(x, 1) for x in touching])
+    out = []
+    for x, t in items:
+        if out and abs(x - out[-1][0]) <= rtol * abs(x):
+            out[-1][1].append(t)
+        else:
+            out.append((x, [t]))
+    return [(x, max(sum(1 for t in ts if t == 0), 2 if 1 in ts else 0)) for x, ts in out]
+
+
 def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
     """Vectorised Illinois (modified regula falsi) refinement of brackets [a, b] of real g."""
     a, b, fa, fb = (np.array(v, dtype=float) for v in (a, b, fa, fb))
@@ -231,6 +243,18 @@ def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
         a[act], b[act], fa[act], fb[act] = aa, bb, ffa, ffb
         done[act] = (np.abs(bb - aa) <= xtol * np.abs(bb)) | (fc == 0)
     return b
+
+
+def nutation_direction(s, model) -> str:
+    """Prograde/retrograde from the hub's null vector at the root s (sign of Im(Omega1 conj Omega2)).
+
+    "divergent" for a real root.
+    """
+    if abs(s.imag) <= 1e-9 * abs(s):
+        return "divergent"
+    _, _, vh = np.linalg.svd(model.active(s))
+    v = vh[-1].conj()
+    return "prograde" if (v[0] * np.conj(v[1])).imag > 0 else "retrograde"
 
 
 class RootFinder:
@@ -287,15 +311,28 @@ class RootFinder:
                 if ratio.size and ratio.max() > 1e-7:
                     raise NumericalError("det A(j omega) of the undamped system is not real: "
                                          f"{ratio.max():.2e} relative at {grid[far][np.argmax(ratio)]:.6g} rad/s")
+            real_f = lambda w: self._real_function(D, np.atleast_1d(w), on_axis)[0]
+            found, touching = [], []
             sign_change = np.nonzero(f[:-1] * f[1:] < 0)[0]
-            if not sign_change.size:
-                continue
-            r = _illinois(lambda w: self._real_function(D, w, on_axis)[0], grid[sign_change],
-                          grid[sign_change + 1], f[sign_change], f[sign_change + 1])
-            for x in np.sort(r):
+            if sign_change.size:
+                found += list(_illinois(real_f, grid[sign_change], grid[sign_change + 1],
+                                        f[sign_change], f[sign_change + 1]))
+            # double roots (degenerate pairs of symmetric craft) touch zero without a sign
+            # change: local minima of |f| that refine to zero count twice
+            a = np.abs(f)
+            mins = np.nonzero((a[1:-1] < a[:-2]) & (a[1:-1] < a[2:]) & (f[:-2] * f[2:] > 0))[0] + 1
+            for i in mins:
+                res = scipy.optimize.minimize_scalar(lambda w: abs(real_f(w)[0]), bracket=(grid[i - 1], grid[i], grid[i + 1]),
+                                                     method="brent", options={"xtol": 1e-14})
+                x = float(res.x)
+                if grid[i - 1] < x < grid[i + 1] and abs(real_f(x)[0]) <= 1e-9 * min(a[i - 1], a[i + 1]):
+                    touching.append(x)
+            # a double root split by round-off gives two sign changes and may also be seen
+            # touching: cluster, and count a touching cluster twice
+            for x, mult in _clusters(found, touching):
                 if on_axis and any(abs(x - p) <= 1e-9 * p for p in self.poles):
                     continue  # an uncoupled rod mode cancelling a repeated pole
-                out.append(1j * x if on_axis else x + 0j)
+                out += [1j * x if on_axis else x + 0j] * mult
         return out
 
     # -- continuation ----------------------------------------------------------------------
@@ -414,15 +451,6 @@ class RootFinder:
                                      f"elastic scale {g:.3g} (last s = {s:.6g})")
         return s
 
-    def direction(self, s, model) -> str:
-        """Prograde/retrograde from the hub's null vector at the root (Im(Omega1 conj Omega2))."""
-        if abs(s.imag) <= 1e-9 * abs(s):
-            return "divergent"
-        A = model.active(s)
-        _, _, vh = np.linalg.svd(A)
-        v = vh[-1].conj()
-        return "prograde" if (v[0] * np.conj(v[1])).imag > 0 else "retrograde"
-
     def participation(self, s, model) -> np.ndarray:
         """Hub transverse-rotation participation of the modes at roots s (array; 0..1-ish).
 
@@ -471,7 +499,7 @@ class RootFinder:
         result.sort(key=lambda r: (r.s.imag, r.s.real))
         nut = next(r for r in result if r.kind == "nutation")
         mode = NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
-                            direction=self.direction(nut.s, ImpedanceModel(self.system)))
+                            direction=nutation_direction(nut.s, ImpedanceModel(self.system)))
         return FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
                                max_frequency=self.max_frequency)
 
@@ -493,3 +521,89 @@ def natural_frequencies(system, max_frequency: float | None = None) -> Frequency
         direction) and ``decoupled`` (the poles, per rod and plane).
     """
     return RootFinder(system, max_frequency).solve()
+
+
+@dataclass
+class CampbellResult:
+    """Natural frequencies versus spin rate.
+
+    Attributes
+    ----------
+    spin_rates : ndarray, shape (n,)
+        rad/s.
+    roots : list of list of Root
+        The roots at each spin rate (Im >= 0, ascending).
+    nutation : list of NutationMode
+    full_solves : int
+        Spin rates solved (all, from scratch).
+    """
+
+    spin_rates: np.ndarray
+    roots: list
+    nutation: list
+    full_solves: int
+    method: str = "impedance"
+
+    def to_dict(self) -> dict:
+        return {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
+                "roots": [[r.to_dict() for r in rs] for rs in self.roots],
+                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves}
+
+    def plot(self, ax=None, critical=()):
+        """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
+
+        ``critical``: spin rates of stability limits (rad/s) to mark.
+        """
+        import matplotlib.pyplot as plt
+        from matplotlib.colors import TwoSlopeNorm
+
+        if ax is None:
+            fig, ax = plt.subplots(figsize=(7, 5))
+        else:
+            fig = ax.figure
+        w = np.concatenate([[sr] * len(rs) for sr, rs in zip(self.spin_rates, self.roots)])
+        f = np.concatenate([[r.frequency for r in rs] for rs in self.roots])
+        g = np.concatenate([[r.growth_rate for r in rs] for rs in self.roots])
+        lim = max(np.abs(g).max(), 1e-300)
+        sc = ax.scatter(w, f, c=g, cmap="coolwarm", norm=TwoSlopeNorm(0.0, -lim, lim), s=8)
+        nut = np.array([n.frequency for n in self.nutation])
+        ax.plot(self.spin_rates, nut, "k-", lw=0.8, label="nutation")
+        for i, wc in enumerate(critical):
+            ax.axvline(wc, color="k", ls="--", lw=0.8, label="stability limit" if i == 0 else None)
+        fig.colorbar(sc, ax=ax, label="growth rate [1/s]")
+        ax.set_xlabel("spin rate W [rad/s]")
+        ax.set_ylabel("body-frame frequency [rad/s]")
+        ax.set_title("Campbell diagram (exact impedance model)")
+        ax.legend(loc="upper left")
+        return fig
+
+
+def campbell(system, spin_rates, max_frequency: float | None = None) -> CampbellResult:
+    """Natural frequencies of ``system`` at each spin rate (rad/s), in a fixed band.
+
+    Every spin rate is solved from scratch (:func:`natural_frequencies`):
+    continuing roots from one spin rate to the next fails for the weakly
+    coupled rod modes that sit next to poles moving with the spin, so the
+    robust path is taken (about 0.1-0.3 s per spin rate for a few rods).
+
+    Parameters
+    ----------
+    system : System
+    spin_rates : array_like, rad/s
+    max_frequency : float, optional
+        Band, rad/s; default: that of the highest spin rate.
+
+    Returns
+    -------
+    CampbellResult
+    """
+    from ..paths import set_parameter
+
+    speeds = np.asarray(spin_rates, dtype=float)
+    if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds)) or np.any(speeds <= 0):
+        raise NumericalError("campbell: spin rates must be a non-empty 1-d array of positive values")
+    if max_frequency is None:
+        max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
+    results = [natural_frequencies(set_parameter(system, "spin_rate", w), max_frequency) for w in speeds]
+    return CampbellResult(spin_rates=speeds, roots=[r.roots for r in results],
+                          nutation=[r.nutation for r in results], full_solves=len(results))

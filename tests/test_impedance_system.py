@@ -247,3 +247,19 @@ def test_cli_bad_range_and_path_exit_2(capsys):
     assert main(["limit", cfg, "--vary", "rods[*].stiffness", "--range", "1", "2"]) == 2
     assert "did you mean 'bending_stiffness'" in capsys.readouterr().err
     assert main(["limit", cfg, "--vary", "spin_rate", "--range", "2", "1"]) == 2
+
+
+def test_campbell_nutation_frequency_vanishes_at_the_critical_spin_rate():
+    # Kulla: the stability limit is the zero of the body-frame nutation frequency
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    (wc,) = critical_values(system, "spin_rate", 0.3, 2.0).critical
+    from spinstab.impedance import campbell
+    c = campbell(system, [wc * 0.9, wc * (1 - 1e-4), wc * (1 + 1e-4), wc * 1.1], max_frequency=2.5)
+    nut = [n.frequency for n in c.nutation]
+    # linear in the distance to the limit: 1e-4 / 0.1 of the value 10% away
+    assert nut[1] / nut[0] == pytest.approx(1e-3, rel=0.3)
+    assert nut[2] / nut[3] == pytest.approx(1e-3, rel=0.3)
+    # prograde (stable, decaying) below, retrograde (growing) above
+    assert [n.direction for n in c.nutation] == ["prograde", "prograde", "retrograde", "retrograde"]
+    assert c.nutation[0].growth_rate < 0 < c.nutation[3].growth_rate
+    assert c.plot(critical=[wc]).axes
