@@ -258,24 +258,9 @@ class RadialRodSolver:
         # 2. refine each to machine precision: secant iteration on the reciprocal of a
         #    generic response u^T pencil(nu)^-1 b, which has a simple zero at each
         #    eigenvalue (the BVP solves are accurate where the eigensolver is not)
-        rng = np.random.default_rng(12345)
-        u, b = rng.standard_normal(n), rng.standard_normal(n)
-        b[:3] = 0.0
-
-        def q(x):
-            return 1.0 / (u @ np.linalg.solve(pencil(x), b))
-
+        q = _reciprocal_response(lambda x: pencil(x), n)
         for i, x1 in enumerate(nu):
-            x0 = x1 * (1 - 1e-7)
-            f0, f1 = q(x0), q(x1)
-            for _ in range(30):
-                if f1 == f0:
-                    break
-                x0, x1 = x1, x1 - f1 * (x1 - x0) / (f1 - f0)
-                f0, f1 = f1, q(x1)
-                if abs(x1 - x0) <= 1e-15 * abs(x1):
-                    break
-            nu[i] = x1
+            nu[i] = _secant_zero(q, x1, x1 * (1 - 1e-7), tol=1e-15, maxit=30)[0].real
         return np.sqrt(nu * self.epsilon)
 
     def damped_pole(self, omega_over_w: float, plane: str) -> complex:
@@ -287,28 +272,39 @@ class RadialRodSolver:
         """
         shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
         n = max(self.coefficients_needed(2.0 ** np.ceil(np.log2(max(omega_over_w, 1e-3))), shift), 48)
-        rng = np.random.default_rng(12345)
-        u, b = rng.standard_normal(n), rng.standard_normal(n)
-        b[:3] = 0.0
-
-        def q(p):
-            L = self._matrices(n, np.array([p]), shift)[0]
-            return 1.0 / (u @ np.linalg.solve(L, b))
-
         x1 = 1j * omega_over_w
         if self.tau_w == 0.0:
             return x1
-        x0 = x1 * (1 + 1e-7)
-        f0, f1 = q(x0), q(x1)
-        for _ in range(50):
-            if f1 == f0:
-                break
-            x0, x1 = x1, x1 - f1 * (x1 - x0) / (f1 - f0)
-            f0, f1 = f1, q(x1)
-            if abs(x1 - x0) <= 1e-14 * abs(x1):
-                return complex(x1)
-        raise NumericalError(f"damped decoupled frequency near {omega_over_w:g} W not converged "
-                             f"(eps = {self.epsilon:g}, tau W = {self.tau_w:g})")
+        q = _reciprocal_response(lambda p: self._matrices(n, np.array([p]), shift)[0], n)
+        x, ok = _secant_zero(q, x1, x1 * (1 + 1e-7), tol=1e-14, maxit=50)
+        if not ok:
+            raise NumericalError(f"damped decoupled frequency near {omega_over_w:g} W not converged "
+                                 f"(eps = {self.epsilon:g}, tau W = {self.tau_w:g})")
+        return complex(x)
+
+
+def _reciprocal_response(matrix, n):
+    """x -> 1 / (u^T matrix(x)^-1 b) for fixed generic u, b: a simple zero at each eigenvalue.
+
+    (b has zeros in the three homogeneous boundary rows.)
+    """
+    rng = np.random.default_rng(12345)
+    u, b = rng.standard_normal(n), rng.standard_normal(n)
+    b[:3] = 0.0
+    return lambda x: 1.0 / (u @ np.linalg.solve(matrix(x), b))
+
+
+def _secant_zero(q, x1, x0, tol, maxit):
+    """Secant iteration on scalar q from (x0, x1); returns (x, converged)."""
+    f0, f1 = q(x0), q(x1)
+    for _ in range(maxit):
+        if f1 == f0:
+            break
+        x0, x1 = x1, x1 - f1 * (x1 - x0) / (f1 - f0)
+        f0, f1 = f1, q(x1)
+        if abs(x1 - x0) <= tol * abs(x1):
+            return x1, True
+    return x1, False
 
 
 @lru_cache(maxsize=256)
