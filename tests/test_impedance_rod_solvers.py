@@ -170,3 +170,13 @@ def test_axial_closed_form_matches_independent_spectral_solution(kappa, beta):
 def test_operators_do_not_depend_on_eps_and_are_cached():
     a = _operators(0.25, 0.1, 32)
     assert _operators(0.25, 0.1, 32) is a and not a[0].flags.writeable
+
+
+def test_unresolvable_cable_limit_is_refused_not_answered():
+    # below the documented eps the root boundary layer cannot be resolved with 2048
+    # coefficients: a NumericalError that says so, never a silently wrong Z
+    from spinstab.errors import NumericalError
+    from spinstab.impedance.radial import MIN_EPSILON
+
+    with pytest.raises(NumericalError, match="boundary layer"):
+        RadialRodSolver(MIN_EPSILON * 1e-4, 0.05, 0.0).z_integrals(0.0)
