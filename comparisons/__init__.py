@@ -1,1 +1,36 @@
-"""Cross-method comparisons, pytest gates and the verification report."""
+"""Cross-method comparisons, pytest gates and the verification report.
+
+Public API (SI units)::
+
+    from spinstab.comparisons import compare, load_case, catalogue, assert_methods_agree
+    result = compare(load_case("comparisons/cases/prolate_radial_booms.toml"))
+    print(result.table())          # the verification matrix
+    result.save("result.json")     # ComparisonResult.load(...) reads it back
+    fig = result.plot()
+
+- :func:`compare` -> :class:`ComparisonResult` (``.entries``, ``.table()``,
+  ``.to_json()``, ``.plot()``, ``.save()``, ``.load()``, ``.failures``)
+- :func:`load_case`, :func:`catalogue`, :func:`get_case`: the case
+  catalogue (``comparisons/cases/*.toml``: system + ``[compare]`` table)
+- :func:`assert_methods_agree`, :func:`check_methods`, :func:`assert_literature`:
+  pytest gates
+- :func:`build_report`: ``spinstab report``
+- :data:`ROTATING_CANTILEVER_TABLE`: the literature table (with provenance)
+"""
+
+from .cases import Case, catalogue, catalogue_paths, default_settings, get_case, load_case
+from .gates import assert_literature, assert_methods_agree, check_methods
+from .harness import ComparisonResult, Entry, compare
+from .literature import REFERENCES, ROTATING_CANTILEVER_PROVENANCE, ROTATING_CANTILEVER_TABLE, Reference
+
+
+def build_report(*args, **kwargs):
+    """See :func:`spinstab.comparisons.report.build_report`."""
+    from .report import build_report as _build
+
+    return _build(*args, **kwargs)
+
+
+__all__ = ["Case", "catalogue", "catalogue_paths", "default_settings", "get_case", "load_case",
+           "assert_literature", "assert_methods_agree", "check_methods", "ComparisonResult", "Entry", "compare",
+           "REFERENCES", "ROTATING_CANTILEVER_PROVENANCE", "ROTATING_CANTILEVER_TABLE", "Reference", "build_report"]

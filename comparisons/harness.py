@@ -1,0 +1,864 @@
+"""The cross-method harness: one system, three methods, the literature, with numbers.
+
+:func:`compare` evaluates, for one system (or :class:`~.cases.Case`), each
+quantity with each method and holds every value to an explicit tolerance:
+
+=====================  ============================================================
+quantity               components (SI units)
+=====================  ============================================================
+margin                 ``min eig`` (smallest eigenvalue of K), ``K11``, ``K22``: kg m^2
+stable                 the verdict, stable with internal damping (bool)
+critical               the critical values of ``[compare.critical] path`` in its range
+nutation               ``frequency`` (signed body-frame frequency, rad/s, > 0
+                       prograde), ``growth rate`` (1/s)
+decoupled              the three lowest decoupled frequencies of each distinct rod
+                       and plane (rad/s, body frame)
+=====================  ============================================================
+
+Methods and what they are held to
+---------------------------------
+``impedance`` (Kulla's exact model)
+    The reference of the other two. It is itself held to the literature and
+    closed forms where a case names one (``[[compare.reference]]``, see
+    :mod:`.literature`): at the source's printed digits, or at the measured
+    size of what the closed form neglects. Without one its verdict is
+    "reference".
+``modal`` (N assumed modes per rod and plane; both bases)
+    Held to its own measured convergence: the tolerance of the N-mode value
+    is ``3 |q_N - q_2N|`` relative (the a-posteriori estimate from doubling
+    N; valid when the error contracts by at least a factor 2/3 per doubling,
+    the bundled cases contract by 0.04-0.56), plus a floor of 1e-9 for the
+    rounding of refined roots. So a pass means "the modal model is as
+    accurate as its convergence says", and the verdict on ``stable`` must
+    equal the exact one, where truncation's false stability shows.
+``multibody`` (exudyn, nonlinear, time domain)
+    Held to its discretisation and record length: ``3 u_fit + e_h``, with
+    ``u_fit`` the fit's combined uncertainty (least squares and the
+    difference of the two half records: it shrinks with the record length)
+    and ``e_h`` the time-step estimate of generalised-alpha, relative phase
+    error ``(omega_i h)^2 / 12`` of the inertial-frame motion (omega_i =
+    W + omega for the body-frame frequency omega) and algorithmic damping
+    ``omega_i (omega_i h)^3`` for the growth rate, plus 1e-5 relative for four
+    cable elements (exudyn-notes.md). Its stability verdict must equal the
+    exact one on both sides of the limit; an undecided record is "n/a".
+
+Errors are relative: ``|value - reference| / scale`` with ``scale =
+|reference|`` (margins: at least 1e-9 of the largest principal inertia;
+growth rates: ``|s|`` of the exact nutation root, i.e. the error of the
+growth rate relative to the nutation frequency). Verdicts: "pass",
+"FAIL", "reference" (the exact model without literature), "n/a" (not
+computable for that method, e.g. decoupled frequencies from exudyn, or N <
+component), "error" (the method raised NumericalError; the note says why).
+"""
+
+from __future__ import annotations
+
+import datetime
+import json
+import math
+import platform
+import time
+from dataclasses import asdict, dataclass, field
+
+import numpy as np
+
+from ..errors import ConfigError, NumericalError
+from ..paths import get_parameter, set_parameter
+from ..system import System
+from .cases import METHODS, QUANTITIES, Case, default_settings
+
+#: Modal tolerance: safety factor on |q_N - q_2N|.
+MODAL_SAFETY = 3.0
+#: Modal tolerance floor (rounding of the refined quantities).
+MODAL_FLOOR = 1e-9
+#: Multibody: number of combined standard uncertainties allowed.
+MULTIBODY_SIGMAS = 3.0
+#: Multibody: relative error of four ANCF cable elements (exudyn-notes.md: 4 elements within 1e-5).
+MULTIBODY_ELEMENT_ERROR = 1e-5
+#: Default mode counts and bases.
+DEFAULT_MODES = (1, 2, 4, 8, 16)
+BASES = ("cantilever", "rotating")
+#: Samples kept of a multibody record in the result (for plots and JSON).
+RECORD_SAMPLES = 4000
+
+
+@dataclass
+class Entry:
+    """One cell of the verification matrix.
+
+    Attributes
+    ----------
+    quantity : str
+        "margin", "stable", "critical", "nutation" or "decoupled".
+    component : str
+        E.g. "min eig", "frequency", "growth rate", "rod0 meridian 1",
+        "spin_rate #1".
+    method : str
+        "impedance", "modal" or "multibody".
+    label : str
+        Method with its settings, e.g. "modal N=4 cantilever".
+    value, reference : float, bool or None
+        SI units (see the module docstring); bool for "stable".
+    reference_source : str
+        "exact model", or the literature/closed form.
+    error, tolerance : float or None
+        Relative (module docstring); None where not applicable.
+    tolerance_basis : str
+        Why that tolerance.
+    verdict : str
+        "pass", "FAIL", "reference", "n/a" or "error".
+    note : str
+    unit : str
+    modes : int or None
+    basis : str or None
+    at : str
+        Where the system differs from the nominal one (multibody side runs),
+        e.g. "spin_rate=0.5"; "" for the nominal system.
+    """
+
+    quantity: str
+    component: str
+    method: str
+    label: str
+    value: object
+    reference: object
+    reference_source: str
+    error: float | None
+    tolerance: float | None
+    tolerance_basis: str
+    verdict: str
+    note: str = ""
+    unit: str = ""
+    modes: int | None = None
+    basis: str | None = None
+    at: str = ""
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+UNITS = {"margin": "kg m^2", "stable": "", "nutation frequency": "rad/s", "nutation growth rate": "1/s",
+         "decoupled": "rad/s"}
+
+
+def _fmt(v, digits=10):
+    if v is None:
+        return "-"
+    if isinstance(v, (bool, np.bool_)):
+        return "stable" if v else "unstable"
+    if isinstance(v, float) and not math.isfinite(v):
+        return str(v)
+    return f"{v:.{digits}g}"
+
+
+def _rel(value, ref, scale):
+    if value is None or ref is None:
+        return None
+    return abs(float(value) - float(ref)) / scale
+
+
+def _verdict(error, tol):
+    if error is None or tol is None:
+        return "n/a"
+    return "pass" if error <= tol else "FAIL"
+
+
+@dataclass
+class ComparisonResult:
+    """The verification matrix of one system, with what is needed to draw it.
+
+    Attributes
+    ----------
+    name : str
+        Case name.
+    title : str
+    system : dict
+        Summary (mass properties, rods) of the nominal system.
+    settings : dict
+        The case's ``[compare]`` settings as used.
+    entries : list of Entry
+    convergence : dict
+        quantity component -> basis -> {"modes": [...], "values": [...]}
+        plus "exact" (the modal values versus N; for the error-versus-N plot).
+    runs : list of dict
+        Multibody runs: ``{"at", "parameter", "value", "time", "rates",
+        "fit", "exact": {"frequency", "growth_rate"}, "step", "elements",
+        "duration", "wall_time", "error"}`` (records decimated to
+        ``RECORD_SAMPLES``).
+    timings : dict
+        Wall time per method, s.
+    created : str
+        ISO date and time.
+    machine : str
+    """
+
+    name: str
+    title: str
+    system: dict
+    settings: dict
+    entries: list
+    convergence: dict = field(default_factory=dict)
+    runs: list = field(default_factory=list)
+    timings: dict = field(default_factory=dict)
+    created: str = ""
+    machine: str = ""
+
+    # -- selection ----------------------------------------------------------------
+    def select(self, quantity=None, methods=None, component=None, modes=None):
+        """Entries filtered by quantity, methods, component and mode counts."""
+        out = []
+        for e in self.entries:
+            if quantity is not None and e.quantity != quantity:
+                continue
+            if methods is not None and e.method not in methods:
+                continue
+            if component is not None and e.component != component:
+                continue
+            if modes is not None and e.method == "modal" and e.modes not in modes:
+                continue
+            out.append(e)
+        return out
+
+    @property
+    def failures(self) -> list:
+        """Entries whose verdict is "FAIL" or "error"."""
+        return [e for e in self.entries if e.verdict in ("FAIL", "error")]
+
+    @property
+    def passed(self) -> bool:
+        """No entry failed (n/a and reference entries do not count)."""
+        return not self.failures
+
+    def counts(self) -> dict:
+        out = {}
+        for e in self.entries:
+            out[e.verdict] = out.get(e.verdict, 0) + 1
+        return out
+
+    # -- text -------------------------------------------------------------------------
+    def table_rows(self, entries=None):
+        rows = []
+        for e in entries if entries is not None else self.entries:
+            qty = e.quantity + (f" {e.component}" if e.component else "") + (f" @ {e.at}" if e.at else "")
+            rows.append([qty, e.label, _fmt(e.value), _fmt(e.reference), e.reference_source,
+                         "-" if e.error is None else f"{e.error:.2e}",
+                         "-" if e.tolerance is None else f"{e.tolerance:.2e}", e.verdict])
+        return rows
+
+    HEADERS = ["quantity", "method", "value", "reference", "reference source", "rel. error", "tolerance",
+               "verdict"]
+
+    def table(self, entries=None) -> str:
+        """The verification matrix as plain text (quantity x method)."""
+        from ..cli import table
+
+        head = f"{self.title} ({self.name}): " + ", ".join(f"{v} {k}" for k, v in sorted(self.counts().items()))
+        return head + "\n" + table(self.table_rows(entries), self.HEADERS)
+
+    def markdown(self, entries=None) -> str:
+        rows = self.table_rows(entries)
+        lines = ["| " + " | ".join(self.HEADERS) + " |", "|" + "---|" * len(self.HEADERS)]
+        for r in rows:
+            r = list(r)
+            r[-1] = f"**{r[-1]}**" if r[-1] in ("FAIL", "error") else r[-1]
+            lines.append("| " + " | ".join(str(c).replace("|", "/") for c in r) + " |")
+        return "\n".join(lines)
+
+    # -- JSON ----------------------------------------------------------------------------
+    def to_dict(self) -> dict:
+        from ..cli import to_jsonable
+
+        return to_jsonable({
+            "name": self.name, "title": self.title, "system": self.system, "settings": self.settings,
+            "entries": [e.to_dict() for e in self.entries], "convergence": self.convergence,
+            "runs": self.runs, "timings": self.timings, "created": self.created, "machine": self.machine,
+            "passed": self.passed, "counts": self.counts()})
+
+    def to_json(self, indent=None) -> str:
+        return json.dumps(self.to_dict(), indent=indent)
+
+    def save(self, path) -> None:
+        """Write :meth:`to_json` to ``path``."""
+        with open(path, "w", encoding="utf-8") as fh:
+            fh.write(self.to_json(indent=1))
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "ComparisonResult":
+        entries = [Entry(**e) for e in data["entries"]]
+        return cls(name=data["name"], title=data["title"], system=data["system"], settings=data["settings"],
+                   entries=entries, convergence=data.get("convergence", {}), runs=data.get("runs", []),
+                   timings=data.get("timings", {}), created=data.get("created", ""),
+                   machine=data.get("machine", ""))
+
+    @classmethod
+    def load(cls, path) -> "ComparisonResult":
+        """Read a result written by :meth:`save`."""
+        with open(path, encoding="utf-8") as fh:
+            return cls.from_dict(json.load(fh))
+
+    # -- figure --------------------------------------------------------------------------
+    def plot(self):
+        """Error / tolerance of every checked entry (log scale; right of 1 fails).
+
+        Returns
+        -------
+        matplotlib.figure.Figure
+        """
+        from matplotlib.figure import Figure
+
+        checked = [e for e in self.entries if e.error is not None and e.tolerance is not None]
+        fig = Figure(figsize=(8, 0.22 * len(checked) + 1.5), layout="constrained")
+        ax = fig.subplots()
+        if not checked:
+            ax.text(0.5, 0.5, "no checked entries", ha="center", transform=ax.transAxes)
+            return fig
+        ratio = [max(e.error, 1e-17) / max(e.tolerance, 1e-300) for e in checked]
+        colours = {"impedance": "C0", "modal": "C1", "multibody": "C2"}
+        y = np.arange(len(checked))
+        ax.barh(y, ratio, color=[colours.get(e.method, "grey") for e in checked],
+                edgecolor=["red" if r > 1 else "none" for r in ratio])
+        ax.set_xscale("log")
+        ax.axvline(1.0, color="red", lw=1)
+        ax.set_yticks(y, [f"{e.quantity} {e.component} {'@ ' + e.at if e.at else ''} | {e.label}"
+                          for e in checked], fontsize=6)
+        ax.invert_yaxis()
+        ax.set_xlabel("relative error / tolerance (fails right of the red line)")
+        ax.set_title(f"{self.title}: verification matrix", fontsize=9)
+        return fig
+
+
+# =============================================================================== evaluation
+def system_summary(system: System) -> dict:
+    """JSON-able summary of a system (composite mass properties, rods, rotors)."""
+    mp = system.mass_properties
+    return {
+        "name": system.name, "spin_rate": system.spin_rate, "translation": system.translation,
+        "rotor_momentum": system.rotor_momentum, "mass": mp.mass,
+        "center_of_mass": np.asarray(mp.center_of_mass).tolist(), "inertia": np.asarray(mp.inertia).tolist(),
+        "body": {"mass": system.body.mass, "inertia": list(system.body.inertia)},
+        "rods": [{"kind": f.rod.kind, "length": f.rod.length, "mass_per_length": f.rod.mass_per_length,
+                  "bending_stiffness": f.rod.bending_stiffness, "tip_mass": f.rod.tip_mass,
+                  "damping": f.rod.damping, "r": f.r, "h": f.h, "azimuth_deg": f.rod.azimuth_deg,
+                  "direction": f.rod.direction, "epsilon": f.epsilon, "rho": f.rho,
+                  "tip_mass_ratio": f.tip_mass_ratio} for f in system.rod_frames],
+    }
+
+
+def _distinct_rods(system: System) -> list:
+    """Indices of rods that are not copies (same properties, same r and h) of an earlier one."""
+    seen, out = set(), []
+    for f in system.rod_frames:
+        r = f.rod
+        key = (r.kind, r.length, r.mass_per_length, r.bending_stiffness, r.tip_mass, r.damping,
+               round(f.r, 12), round(f.h, 12))
+        if key not in seen:
+            seen.add(key)
+            out.append(f.index)
+    return out
+
+
+def _decoupled_components(dec: list, rods: list, count: int = 3) -> dict:
+    out = {}
+    for d in dec:
+        if d["rod"] not in rods:
+            continue
+        for k, f in enumerate(sorted(d["frequencies"])[:count]):
+            out[f"rod{d['rod']} {d['plane']} {k + 1}"] = float(f)
+    return out
+
+
+def _margin_components(stab) -> dict:
+    K = np.asarray(stab.margin_matrix)
+    return {"min eig": float(stab.margin), "K11": float(K[0, 0]), "K22": float(K[1, 1])}
+
+
+def _signed(nut) -> float:
+    f = float(nut.frequency)
+    d = getattr(nut, "direction", "prograde")
+    if d == "divergent":
+        return 0.0
+    return -abs(f) if d == "retrograde" else abs(f)
+
+
+class _Exact:
+    """The exact model's quantities of one system (lazily computed)."""
+
+    def __init__(self, system):
+        from .. import impedance
+
+        self.imp = impedance
+        self.system = system
+        self._stab = self._nf = self._dec = None
+
+    @property
+    def stab(self):
+        if self._stab is None:
+            self._stab = self.imp.stability(self.system)
+        return self._stab
+
+    @property
+    def nutation(self):
+        if self._nf is None:
+            self._nf = self.imp.natural_frequencies(self.system).nutation
+        return self._nf
+
+    @property
+    def decoupled(self):
+        if self._dec is None:
+            self._dec = self.imp.decoupled_frequencies(self.system)
+        return self._dec
+
+
+def _progress_wrapper(progress):
+    if progress is None:
+        return lambda frac, msg="": None
+    return progress
+
+
+def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quantities=None,
+            critical=None, references=None, multibody=None, quick=False, progress=None,
+            name=None) -> ComparisonResult:
+    """Compare the exact, modal and multibody models (and the literature) on one system.
+
+    Parameters
+    ----------
+    system : System or Case
+        A Case brings its ``[compare]`` settings (critical path, references,
+        multibody runs); a System gets :func:`~.cases.default_settings`.
+    methods : sequence of {"impedance", "modal", "multibody"}
+        "impedance" is always evaluated (it is the reference).
+    modes : sequence of int
+        Mode counts N of the modal model (the model is also evaluated at
+        2 N for the tolerance).
+    bases : sequence of {"cantilever", "rotating"}
+    quantities : sequence of str, optional
+        Subset of "margin", "stable", "critical", "nutation", "decoupled"
+        (default: the case's list).
+    critical : dict, optional
+        ``{"path", "lo", "hi"[, "points"]}`` overriding the case's.
+    references : list of dict, optional
+        ``[[compare.reference]]`` tables overriding the case's.
+    multibody : dict, optional
+        Overrides of ``[compare.multibody]`` (``sides``, ``periods``,
+        ``max_duration``, ``elements``, ``step``, ``perturbation``).
+    quick : bool
+        Shorter exudyn records (``quick_periods``, ``quick_max_duration``).
+    progress : callable(fraction, message), optional
+    name : str, optional
+
+    Returns
+    -------
+    ComparisonResult
+
+    Raises
+    ------
+    ConfigError
+        Unknown method or quantity, bad ranges or references.
+    """
+    if isinstance(system, Case):
+        case = system
+        system, settings = case.system, json.loads(json.dumps(case.settings))
+        name = name or case.name
+    elif isinstance(system, System):
+        settings = default_settings(system)
+        name = name or (system.name or "system")
+    else:
+        raise ConfigError("system", f"must be a System or Case, got {type(system).__name__}")
+    methods = tuple(methods)
+    for m in methods:
+        if m not in METHODS:
+            raise ConfigError("methods", f"unknown method {m!r}; known: {', '.join(METHODS)}")
+    if "impedance" not in methods:
+        methods = ("impedance",) + methods
+    quantities = tuple(quantities) if quantities is not None else tuple(settings["quantities"])
+    for q in quantities:
+        if q not in QUANTITIES:
+            raise ConfigError("quantities", f"unknown quantity {q!r}; known: {', '.join(QUANTITIES)}")
+    modes = sorted({int(n) for n in modes})
+    if not modes or modes[0] < 1:
+        raise ConfigError("modes", f"must be positive integers, got {modes!r}")
+    if critical is not None:
+        settings["critical"] = dict(critical)
+    if references is not None:
+        settings["reference"] = list(references)
+    if multibody:
+        settings["multibody"].update(multibody)
+    settings["modes"], settings["bases"], settings["methods_run"] = list(modes), list(bases), list(methods)
+    settings["quick"] = bool(quick)
+    report = _progress_wrapper(progress)
+
+    result = ComparisonResult(name=name, title=system.name or name, system=system_summary(system),
+                              settings=settings, entries=[],
+                              created=datetime.datetime.now().isoformat(timespec="seconds"),
+                              machine=f"{platform.machine()} {platform.processor() or ''} "
+                                      f"{platform.system()} Python {platform.python_version()}".strip())
+    exact = _Exact(system)
+    refs = _references(system, settings["reference"])
+    crit_cfg = settings["critical"] if "critical" in quantities else None
+
+    # ---- exact model
+    report(0.02, "exact model")
+    t0 = time.perf_counter()
+    ex = _exact_values(system, exact, quantities, crit_cfg,
+                       keep_diagonal=any(r.quantity == "margin" for r in refs))
+    result.timings["impedance"] = time.perf_counter() - t0
+    _impedance_entries(result, ex, refs, system)
+
+    # ---- modal model
+    if "modal" in methods:
+        t0 = time.perf_counter()
+        _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases,
+                       lambda f, m="": report(0.05 + 0.45 * f, m))
+        result.timings["modal"] = time.perf_counter() - t0
+    # ---- multibody
+    if "multibody" in methods:
+        t0 = time.perf_counter()
+        _multibody_entries(result, system, ex, quantities, crit_cfg, settings["multibody"], quick,
+                           lambda f, m="": report(0.5 + 0.5 * f, m))
+        result.timings["multibody"] = time.perf_counter() - t0
+    report(1.0, "done")
+    return result
+
+
+def _references(system, tables):
+    from .literature import reference
+
+    return [reference(system, t) for t in tables]
+
+
+def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> dict:
+    from ..impedance import critical_values
+
+    out = {"errors": {}}
+
+    def attempt(quantity, fn):
+        try:
+            fn()
+        except ConfigError:
+            raise
+        except Exception as err:  # a failing exact model is reported, not hidden
+            out["errors"][quantity] = f"{type(err).__name__}: {err}"
+
+    def margin():
+        comps = _margin_components(exact.stab)
+        if not keep_diagonal and abs(comps["K11"] - comps["K22"]) <= 1e-12 * max(abs(comps["K11"]), 1.0):
+            comps = {"min eig": comps["min eig"]}
+        out["margin"] = comps
+
+    def nutation():
+        nut = exact.nutation
+        out["nutation"] = {"frequency": _signed(nut), "growth rate": float(nut.growth_rate)}
+
+    def critical():
+        res = critical_values(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"],
+                              points=crit_cfg.get("points", 41))
+        out["critical"] = {f"{crit_cfg['path']} #{k + 1}": float(c) for k, c in enumerate(res.critical)}
+        out["critical_intervals"] = res.stable_intervals
+
+    if "margin" in quantities:
+        attempt("margin", margin)
+    if "stable" in quantities:
+        attempt("stable", lambda: out.__setitem__("stable", {"": bool(exact.stab.stable)}))
+    if "nutation" in quantities:
+        attempt("nutation", nutation)
+    if "decoupled" in quantities and system.rods:
+        attempt("decoupled", lambda: out.__setitem__(
+            "decoupled", _decoupled_components(exact.decoupled, _distinct_rods(system))))
+    if crit_cfg is not None:
+        attempt("critical", critical)
+    return out
+
+
+def _scale(quantity, component, ref, ex, system):
+    if quantity == "margin":
+        return max(abs(ref), 1e-9 * float(np.max(np.diag(system.mass_properties.inertia))))
+    if quantity == "nutation" and component == "growth rate":
+        nut = ex.get("nutation", {})
+        return max(math.hypot(nut.get("frequency", 0.0), nut.get("growth rate", 0.0)), 1e-300)
+    return max(abs(ref), 1e-300)
+
+
+def _impedance_entries(result, ex, refs, system):
+    byq = {}
+    for r in refs:
+        for comp, v in r.values.items():
+            byq[(r.quantity, comp)] = (v, r.rtol[comp], r)
+    for quantity, msg in ex.get("errors", {}).items():
+        result.entries.append(Entry(quantity, "", "impedance", "impedance", None, None, "exact model", None, None,
+                                    "", "error", note=msg))
+    for quantity in ("margin", "stable", "critical", "nutation", "decoupled"):
+        comps = ex.get(quantity)
+        if comps is None:
+            continue
+        if quantity == "critical" and not comps:
+            result.entries.append(Entry("critical", f"{result.settings['critical']['path']}", "impedance",
+                                        "impedance", None, None, "exact model", None, None, "", "reference",
+                                        note="no critical value in the range searched"))
+        for comp, value in comps.items():
+            ref = None
+            if quantity == "critical":
+                path = comp.split(" #")[0]
+                ref = byq.get(("critical", path))
+            else:
+                ref = byq.get((quantity, comp))
+            if ref is None:
+                result.entries.append(Entry(quantity, comp, "impedance", "impedance", value, value,
+                                            "exact model", None, None, "", "reference",
+                                            unit=UNITS.get(quantity, "")))
+                continue
+            rv, rtol, r = ref
+            err = _rel(value, rv, _scale(quantity, comp, rv, ex, system))
+            result.entries.append(Entry(quantity, comp, "impedance", "impedance", value, rv, r.source, err, rtol,
+                                        r.basis, _verdict(err, rtol), unit=UNITS.get(quantity, "")))
+    # literature components the exact model did not produce (e.g. a missing critical value)
+    for (quantity, comp), (rv, rtol, r) in byq.items():
+        if quantity == "critical":
+            if not any(k.startswith(comp + " #") for k in ex.get("critical", {})):
+                result.entries.append(Entry(quantity, comp, "impedance", "impedance", None, rv, r.source, None,
+                                            rtol, r.basis, "FAIL", note="the exact model found no critical value"))
+        elif comp not in ex.get(quantity, {}):
+            result.entries.append(Entry(quantity, comp, "impedance", "impedance", None, rv, r.source, None,
+                                        rtol, r.basis, "FAIL", note="the exact model gave no such component"))
+
+
+# ------------------------------------------------------------------------------------ modal
+def _modal_values(system, N, basis, quantities, crit_cfg, exact_crit):
+    from ..modal import ModalModel, critical_values
+
+    out, notes = {}, {}
+    model = ModalModel(system, N, basis)
+    if "margin" in quantities or "stable" in quantities:
+        st = model.stability()
+        if "margin" in quantities:
+            out["margin"] = _margin_components(st)
+        if "stable" in quantities:
+            out["stable"] = {"": bool(st.stable)}
+    if "nutation" in quantities:
+        try:
+            nut = model.nutation(compare_plain=False)
+            out["nutation"] = {"frequency": float(nut.signed_frequency),
+                               "growth rate": None if nut.growth_rate is None else float(nut.growth_rate)}
+            out["roots"] = [complex(r.s) for r in model.roots(nutation=nut)]
+            if nut.growth_rate is None:
+                notes[("nutation", "growth rate")] = "growth rate below the rounding bound"
+        except Exception as err:  # reported as an "error" entry
+            notes[("nutation", "*")] = f"error: {type(err).__name__}: {err}"
+    if "decoupled" in quantities and system.rods:
+        out["decoupled"] = _decoupled_components(model.decoupled(3), _distinct_rods(system))
+    if crit_cfg is not None:
+        try:
+            res = critical_values(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"], N, basis,
+                                  samples=crit_cfg.get("points", 41))
+        except Exception as err:  # reported as an "error" entry
+            notes[("critical", "*")] = f"error: {type(err).__name__}: {err}"
+            return out, notes
+        vals = {}
+        for comp, c_exact in exact_crit.items():
+            vals[comp] = min(res.critical, key=lambda c: abs(c - c_exact)) if res.critical else None
+        out["critical"] = vals
+        out["critical_all"] = list(res.critical)
+    return out, notes
+
+
+def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progress):
+    levels = sorted(set(modes) | {2 * n for n in modes})
+    exact_crit = ex.get("critical", {})
+    total = len(levels) * len(bases)
+    done = 0
+    vals = {}
+    for basis in bases:
+        for N in levels:
+            progress(done / total, f"modal N={N} {basis}")
+            vals[(basis, N)] = _modal_values(system, N, basis, quantities, crit_cfg, exact_crit)
+            done += 1
+    conv = {}
+    for quantity in ("margin", "stable", "critical", "nutation", "decoupled"):
+        comps = ex.get(quantity)
+        if comps is None:
+            continue
+        for basis in bases:
+            for N in modes:
+                v, notes = vals[(basis, N)]
+                v2, _ = vals[(basis, 2 * N)]
+                label = f"modal N={N} {basis}"
+                for comp, ref in comps.items():
+                    value = v.get(quantity, {}).get(comp)
+                    note = notes.get((quantity, comp)) or notes.get((quantity, "*"), "")
+                    if quantity == "stable":
+                        verdict = "pass" if value == ref else ("FAIL" if value is not None else "n/a")
+                        if verdict == "FAIL" and value and not ref:
+                            note = "false stability: the truncated model calls an unstable craft stable"
+                        result.entries.append(Entry(quantity, comp, "modal", label, value, ref, "exact model",
+                                                    None, None, "verdict must equal the exact one", verdict,
+                                                    note, modes=N, basis=basis))
+                        continue
+                    scale = _scale(quantity, comp, ref, ex, system)
+                    err = _rel(value, ref, scale)
+                    v2c = v2.get(quantity, {}).get(comp)
+                    tol = None
+                    if value is not None and v2c is not None:
+                        tol = max(MODAL_SAFETY * abs(value - v2c) / scale, MODAL_FLOOR)
+                    verdict = _verdict(err, tol)
+                    if note.startswith("error"):
+                        verdict = "error"
+                    elif quantity == "critical" and value is None:
+                        verdict = "FAIL"
+                        note = "no stability boundary in the range (the exact model has one)"
+                    if verdict == "FAIL" and quantity == "nutation" and comp == "frequency" and v.get("roots"):
+                        near = min(v["roots"], key=lambda r: abs(abs(r.imag) - abs(ref)))
+                        note = (f"the modal model has a root at |Im s| = {abs(near.imag):.10g} "
+                                f"(rel. diff {abs(abs(near.imag) - abs(ref)) / abs(ref):.1e}): the two models "
+                                "call different roots the nutation")
+                    result.entries.append(Entry(quantity, comp, "modal", label, value, ref, "exact model", err, tol,
+                                                f"{MODAL_SAFETY:g} |q_N - q_2N| (N={N} vs {2 * N})", verdict, note,
+                                                UNITS.get(quantity, ""), N, basis))
+                    key = f"{quantity} {comp}".strip()
+                    c = conv.setdefault(key, {"exact": ref, "scale": scale})
+                    c.setdefault(basis, {"modes": [], "values": []})
+            # convergence record over every level computed
+            for comp, ref in comps.items():
+                if quantity == "stable":
+                    continue
+                key = f"{quantity} {comp}".strip()
+                c = conv.setdefault(key, {"exact": ref, "scale": _scale(quantity, comp, ref, ex, system)})
+                c[basis] = {"modes": levels,
+                            "values": [vals[(basis, N)][0].get(quantity, {}).get(comp) for N in levels]}
+    result.convergence = conv
+    # the modal model's boundaries per N (for the report)
+    if crit_cfg is not None:
+        result.settings["modal_critical"] = {f"{basis} {N}": vals[(basis, N)][0].get("critical_all", [])
+                                             for basis in bases for N in levels}
+    progress(1.0, "modal done")
+
+
+# -------------------------------------------------------------------------------- multibody
+def multibody_tolerances(freq: float, growth: float, W: float, step: float, fit) -> tuple:
+    """Absolute tolerances (rad/s, 1/s) of a multibody nutation fit.
+
+    ``3 u_fit + e_h``: the fit's combined uncertainty (record length) plus the
+    time-step estimate of generalised-alpha on the inertial-frame motion at
+    ``omega_i = W + omega`` (relative phase error (omega_i h)^2/12, algorithmic
+    damping omega_i (omega_i h)^3) plus four-element discretisation 1e-5 |omega|.
+    """
+    wi = abs(W + freq)
+    e_f = wi * (wi * step) ** 2 / 12 + MULTIBODY_ELEMENT_ERROR * abs(freq)
+    e_g = wi * (wi * step) ** 3
+    tol_f = MULTIBODY_SIGMAS * float(fit.frequency_uncertainty) + e_f
+    tol_g = MULTIBODY_SIGMAS * float(fit.growth_rate_uncertainty) + e_g
+    return tol_f, tol_g, e_f, e_g
+
+
+def _decimate(t, y, n=RECORD_SAMPLES):
+    k = max(1, len(t) // n)
+    return np.asarray(t)[::k], np.asarray(y)[::k]
+
+
+def multibody_points(system, crit_cfg, ex, sides):
+    """The (label, system) pairs to simulate: the nominal system and one beyond the limit.
+
+    ``sides``: explicit parameter values along the critical path (the nominal
+    system is then simulated only if it is among them); default: the nominal
+    value x0 and, when the exact model has a critical value c, the mirror
+    point c^2 / x0 on the other side of the nearest one.
+    """
+    pts = []
+    if crit_cfg is None:
+        return [("", system)]
+    path = crit_cfg["path"]
+    x0 = get_parameter(system, path)
+    if sides:
+        for x in sides:
+            x = float(x)
+            if abs(x - x0) <= 1e-12 * max(abs(x0), 1.0):
+                pts.append(("", system))
+            else:
+                pts.append((f"{path}={x:.6g}", set_parameter(system, path, x)))
+        return pts
+    pts.append(("", system))
+    crits = list(ex.get("critical", {}).values())
+    if crits and x0 > 0:
+        c = min(crits, key=lambda c: abs(c - x0))
+        if c > 0:
+            x = c * c / x0
+            if crit_cfg["lo"] <= x <= crit_cfg["hi"]:
+                pts.append((f"{path}={x:.6g}", set_parameter(system, path, x)))
+    return pts
+
+
+def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, progress):
+    from .. import multibody as mb
+    from .. import impedance
+
+    points = multibody_points(system, crit_cfg, ex, cfg.get("sides"))
+    periods = cfg["quick_periods"] if quick else cfg["periods"]
+    cap = cfg["quick_max_duration"] if quick else cfg["max_duration"]
+    for k, (at, sp) in enumerate(points):
+        progress(k / len(points), f"exudyn run {k + 1}/{len(points)}" + (f" ({at})" if at else ""))
+        try:
+            if at or "nutation" not in ex:
+                nut = impedance.natural_frequencies(sp).nutation
+                ref_f, ref_g = _signed(nut), float(nut.growth_rate)
+            else:
+                ref_f, ref_g = ex["nutation"]["frequency"], ex["nutation"]["growth rate"]
+            ref_stable = bool(impedance.stability(sp).stable)
+        except Exception as err:  # the exact prediction is needed for the record length
+            result.entries.append(Entry("nutation", "frequency", "multibody", "multibody", None, None,
+                                        "exact model", None, None, "", "error",
+                                        note=f"exact model failed: {type(err).__name__}: {err}", at=at))
+            continue
+        W = sp.spin_rate
+        period = 2 * math.pi / max(abs(ref_f), 1e-3 * W)
+        duration = min(periods * period, cap)
+        step = cfg.get("step") or mb.default_step(sp)
+        duration = max(duration, 60 * step)
+        run = {"at": at, "parameter": crit_cfg["path"] if crit_cfg else None,
+               "value": get_parameter(sp, crit_cfg["path"]) if crit_cfg else None,
+               "exact": {"frequency": ref_f, "growth_rate": ref_g, "stable": ref_stable},
+               "requested_duration": duration, "elements": cfg["elements"], "step": step, "error": ""}
+        label = f"multibody {cfg['elements']} el, h={step:.3g} s, T={duration:.4g} s"
+        t0 = time.perf_counter()
+        try:
+            sim = mb.simulate(sp, duration=duration, elements=int(cfg["elements"]), step=step,
+                              perturbation=float(cfg["perturbation"]),
+                              progress=lambda f, k=k: progress((k + f) / len(points), f"exudyn run {k + 1}"))
+        except Exception as err:  # NumericalError, or exudyn's own: reported, never hidden
+            run["error"] = f"{type(err).__name__}: {err}"
+            run["wall_time"] = time.perf_counter() - t0
+            result.runs.append(run)
+            for q, c in (("nutation", "frequency"), ("nutation", "growth rate"), ("stable", "")):
+                if q in quantities or (q == "stable" and at):
+                    result.entries.append(Entry(q, c, "multibody", label, None, None, "exact model", None, None,
+                                                "", "error", note=str(err), at=at))
+            continue
+        fit = sim.nutation
+        f_mb = float(fit.signed_frequency) if hasattr(fit, "signed_frequency") else _signed(fit)
+        g_mb = float(fit.growth_rate)
+        tol_f, tol_g, e_f, e_g = multibody_tolerances(f_mb, g_mb, W, sim.step, fit)
+        t, y = _decimate(sim.time, sim.rates)
+        run.update(time=t, rates=y, fit=fit.to_dict(), duration=sim.duration, wall_time=sim.wall_time,
+                   step=sim.step, stopped=getattr(sim, "stopped", ""), momentum_drift=getattr(sim, "momentum_drift", None))
+        result.runs.append(run)
+        label = f"multibody {sim.elements} el, h={sim.step:.3g} s, T={sim.duration:.4g} s"
+        if "nutation" in quantities or at:
+            sc = abs(ref_f) if ref_f else 1.0
+            err = abs(f_mb - ref_f) / sc
+            tol = tol_f / sc
+            result.entries.append(Entry("nutation", "frequency", "multibody", label, f_mb, ref_f, "exact model",
+                                        err, tol, f"3 x fit uncertainty {fit.frequency_uncertainty:.2g} rad/s "
+                                        f"+ time step/elements {e_f:.2g} rad/s", _verdict(err, tol),
+                                        unit="rad/s", at=at))
+            if ref_g is not None:
+                sg = max(math.hypot(ref_f, ref_g), 1e-300)
+                err = abs(g_mb - ref_g) / sg
+                tol = tol_g / sg
+                result.entries.append(Entry("nutation", "growth rate", "multibody", label, g_mb, ref_g,
+                                            "exact model", err, tol,
+                                            f"3 x fit uncertainty {fit.growth_rate_uncertainty:.2g} 1/s "
+                                            f"+ algorithmic damping {e_g:.2g} 1/s", _verdict(err, tol),
+                                            fit.message, unit="1/s", at=at))
+        if "stable" in quantities or at:
+            v = sim.stable
+            verdict = "n/a" if v is None else ("pass" if bool(v) == ref_stable else "FAIL")
+            result.entries.append(Entry("stable", "", "multibody", label, v, ref_stable, "exact model", None, None,
+                                        "record decides growth/decay at 3 sigma", verdict, fit.message, at=at))
+    progress(1.0, "multibody done")
