@@ -23,7 +23,7 @@ Design, element choice and measured convergence: ``multibody/DESIGN.md``.
 
 from .fit import Mode, NutationFit, fit_nutation
 from .model import DEFAULT_ELEMENTS, MultibodyModel, build_model
-from .simulate import (Integration, SimulationResult, angular_momentum, default_duration, default_step,
+from .simulation import (Integration, SimulationResult, angular_momentum, default_duration, default_step,
                        integrate, rigid_nutation_frequency, simulate)
 
 __all__ = [

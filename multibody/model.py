@@ -3,7 +3,7 @@
 Nothing here knows the linearised theory: the model is the nonlinear
 multibody system (rigid hub, nonlinear 3D ANCF cable elements, point tip
 masses, rigid rotors on frictionless revolute joints), set up in steady spin
-and handed to exudyn's implicit integrator by :mod:`spinstab.multibody.simulate`.
+and handed to exudyn's implicit integrator by :mod:`spinstab.multibody.simulation`.
 See ``multibody/DESIGN.md`` for the choices and their measurements and
 ``multibody/DERIVATION.md`` for the initial-state formulas.
 
@@ -30,7 +30,7 @@ DEFAULT_ELEMENTS = 4
 #: Target centrifugal axial strain at the root of a radial rod: the axial
 #: stiffness EA is chosen so that the steady-spin root strain is this value
 #: (DESIGN.md, "Axial stiffness").
-DEFAULT_AXIAL_STRAIN = 1e-7
+DEFAULT_AXIAL_STRAIN = 1e-5
 
 #: Lower bound of EA in units of EI / l^2 (governs axial rods, which carry no
 #: centrifugal tension, and slowly spinning radial rods).
@@ -39,6 +39,10 @@ MIN_AXIAL_STIFFNESS_RATIO = 1e6
 #: Fraction of the largest admissible axial inertia that a rotor takes out of
 #: the central body's inertia (DESIGN.md, "Rotors").
 ROTOR_INERTIA_FRACTION = 0.5
+
+#: Factor on the hub's inertia for a "driven" hub (constant spin about an
+#: inertially fixed axis, used to measure the rods' decoupled frequencies).
+DRIVE_FACTOR = 1e9
 
 #: Fraction of the central body's mass given to each rotor (it sits at the
 #: body's centre of mass, so the split changes nothing physical).
@@ -111,7 +115,7 @@ class MultibodyModel:
     """An assembled exudyn model of a :class:`~spinstab.System` in steady spin.
 
     Built by :func:`build_model`; integrated by
-    :func:`spinstab.multibody.simulate.integrate`.
+    :func:`spinstab.multibody.simulation.integrate`.
 
     Attributes
     ----------
@@ -314,7 +318,8 @@ def _rotor_split(system: System):
 
 def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: float = 0.01, *,
                 axial_strain: float = DEFAULT_AXIAL_STRAIN, prestretch: bool = True,
-                rotation_node: str = "RotVecLG", rotor_node: str = "Rxyz") -> MultibodyModel:
+                rotation_node: str = "RotVecLG", rotor_node: str = "Rxyz",
+                driven: bool = False) -> MultibodyModel:
     """Build and assemble the exudyn model of ``system`` in steady spin.
 
     Parameters
@@ -333,6 +338,15 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
         Start the radial rods stretched to their centrifugal equilibrium
         (the only deformation of steady spin with straight rods); False starts
         them unstretched (for measuring the start-up transient).
+    rotation_node, rotor_node : {"RotVecLG", "Rxyz"}
+        exudyn node type of the hub (and clamp nodes) and of the rotors
+        (DESIGN.md, "Rotation parameters").
+    driven : bool
+        Hub driven at constant spin about the inertially fixed body axis 3
+        through the composite centre of mass: its inertia is multiplied by
+        ``DRIVE_FACTOR`` and that point is held fixed, so that the rods see
+        Kulla's "decoupled" boundary condition (used to measure their own
+        frequencies, :func:`spinstab.multibody.simulation.rod_frequencies`).
 
     Returns
     -------
@@ -375,6 +389,8 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
 
     # -- hub ------------------------------------------------------------------
     rotor_parts, hub_mass, hub_inertia = _rotor_split(system)
+    if driven:
+        hub_inertia = DRIVE_FACTOR * hub_inertia
     hub_pos = -np.asarray(c, dtype=float)
     hub_node = _add_rigid_node(mbs, rotation_node, hub_pos, np.eye(3), rigid_velocity(hub_pos), omega0)
     hub_body = mbs.AddObject(ObjectRigidBody(
@@ -385,7 +401,7 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
                            hub_mass=hub_mass, hub_inertia=hub_inertia, hub_position=hub_pos)
 
     # -- fixed translation: the composite centre of mass is a fixed point ------
-    if system.fixed_translation:
+    if system.fixed_translation or driven:
         m_ground = mbs.AddMarker(MarkerBodyPosition(bodyNumber=ground, localPosition=[0.0, 0.0, 0.0]))
         m_hub = mbs.AddMarker(MarkerBodyPosition(bodyNumber=hub_body, localPosition=list(c)))
         model.ground_joint = mbs.AddObject(ObjectJointSpherical(markerNumbers=[m_ground, m_hub]))

@@ -42,8 +42,10 @@ DEFAULT_PERIODS = 12
 #: longer the small nutation the fit and the linear theory describe).
 AMPLITUDE_LIMIT = 0.1
 
-#: Largest tolerated relative drift of the total angular momentum.
-MOMENTUM_TOLERANCE = 1e-6
+#: Largest tolerated relative drift of the total angular momentum (the
+#: integrator's own drift is O((W h)^2), about 1e-6 at 50 steps per spin
+#: period, DESIGN.md; a blow-up exceeds this within a few steps).
+MOMENTUM_TOLERANCE = 1e-4
 
 #: Start-up transient left out of the fit, in steps (high-frequency content
 #: of the initial state is damped by the integrator within this time).
@@ -541,3 +543,133 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         perturbation=float(perturbation), wall_time=_time.perf_counter() - wall0, stopped=run.stopped,
         momentum_drift=run.momentum_drift, newton_iterations=run.newton_iterations,
         settings=settings, system_name=system.name)
+
+
+# ---------------------------------------------------------------------------
+# decoupled rod frequencies (rod on a hub driven at constant spin)
+
+
+@dataclass
+class RodFrequencies:
+    """Measured body-frame bending frequencies of one rod on a driven hub.
+
+    Attributes
+    ----------
+    out_of_plane : list of float
+        Frequencies of the bending normal to the rod-spin-axis plane
+        (radial rods: flapwise, along body axis 3), rad/s, ascending.
+    in_plane : list of float
+        Frequencies of the bending in that plane (radial rods: in the
+        equatorial plane, lead-lag), rad/s, ascending.
+    elements : int
+    step : float
+        s.
+    duration : float
+        s.
+    """
+
+    out_of_plane: list
+    in_plane: list
+    elements: int
+    step: float
+    duration: float
+
+    def to_dict(self) -> dict:
+        return {"out_of_plane": list(self.out_of_plane), "in_plane": list(self.in_plane),
+                "elements": self.elements, "step": self.step, "duration": self.duration}
+
+
+def rod_frequencies(system: System, rod: int = 0, elements: int = 8, step: float | None = None,
+                    duration: float | None = None, count: int = 3, amplitude: float = 1e-3,
+                    floor: float = 1e-4) -> RodFrequencies:
+    """Measure a rod's frequencies on a hub driven at constant spin (Kulla's "decoupled" ones).
+
+    The hub is made effectively rigidly driven (:func:`build_model` with
+    ``driven=True``: constant spin about the inertially fixed axis 3 through
+    the composite centre of mass), the rod starts in its centrifugal
+    equilibrium with a small bending velocity in both planes (static
+    tip-load shape, tip speed ``amplitude`` times rod length times spin
+    rate... or times the rod's own frequency scale when the spin is slow),
+    and the tip deflection in hub axes is fitted by the matrix pencil.
+
+    Parameters
+    ----------
+    system : System
+    rod : int
+        Rod index.
+    elements : int
+        Cable elements of every rod.
+    step, duration : float, optional
+        s; defaults: 40 steps per period of the ``count``-th out-of-plane
+        frequency estimate, 6 periods of the first.
+    count : int
+        Number of frequencies to return per plane (the weakest modes may be
+        missing if their amplitude is below ``floor`` of the strongest).
+    amplitude : float
+        Initial tip speed divided by (rod length times frequency scale).
+    floor : float
+        Relative amplitude below which a fitted mode is ignored.
+
+    Returns
+    -------
+    RodFrequencies
+
+    Raises
+    ------
+    NumericalError
+        The integration failed, or no mode was found.
+    """
+    import exudyn as exu
+    from exudyn.itemInterface import SensorNode
+
+    from .fit import _amplitudes, _decimate, _matrix_pencil, _rms_of_terms
+
+    fr = system.rod_frames[rod]
+    r_ = fr.rod
+    w_scale = max(system.spin_rate, math.sqrt(r_.bending_stiffness / (r_.mass_per_length * r_.length ** 4)))
+    w1 = rod_frequency_estimate(system, rod)
+    # the count-th cantilever frequency grows like ((2 n - 1) pi / 2 / 1.875)^2 times the first
+    wn = w1 * ((2 * count - 1) * math.pi / 2 / 1.8751) ** 2 + system.spin_rate
+    if step is None:
+        step = 2 * math.pi / (40 * wn)
+    if duration is None:
+        duration = 6 * 2 * math.pi / w1
+    model = build_model(system, elements, 0.0, driven=True)
+    e = fr.direction
+    n_out = np.array([0.0, 0.0, 1.0]) if r_.kind == RADIAL else np.array([1.0, 0.0, 0.0])
+    n_in = np.cross(n_out, e) if r_.kind == RADIAL else np.array([0.0, 1.0, 0.0])
+    model.perturb_rod_velocity(rod, amplitude * r_.length * w_scale * (n_out + n_in))
+    mbs = model.mbs
+    tip = mbs.AddSensor(SensorNode(nodeNumber=model.rods[rod].nodes[-1], storeInternal=True, writeToFile=False,
+                                   outputVariableType=exu.OutputVariableType.Position))
+    hub_rot = mbs.AddSensor(SensorNode(nodeNumber=model.hub_node, storeInternal=True, writeToFile=False,
+                                       outputVariableType=exu.OutputVariableType.RotationMatrix))
+    hub_pos = mbs.AddSensor(SensorNode(nodeNumber=model.hub_node, storeInternal=True, writeToFile=False,
+                                       outputVariableType=exu.OutputVariableType.Position))
+    mbs.Assemble()
+    run = integrate(model, duration, step, amplitude_limit=np.inf)
+    P = np.asarray(mbs.GetSensorStoredData(tip))[:, 1:4]
+    Rm = np.asarray(mbs.GetSensorStoredData(hub_rot))[:, 1:10].reshape(-1, 3, 3)
+    H = np.asarray(mbs.GetSensorStoredData(hub_pos))[:, 1:4]
+    # tip relative to the hub's centre of mass, in hub axes
+    local = np.einsum("nji,nj->ni", Rm, P - H)
+    dt = float(run.time[1] - run.time[0])
+    # decimate to about 12 samples per period of the fastest wanted mode (the
+    # pencil's window must span a good part of the slowest one)
+    q = max(1, int(2 * math.pi / (12 * 1.3 * wn * dt)))
+    out = {}
+    for name, n in (("out_of_plane", n_out), ("in_plane", n_in)):
+        t, y = _decimate(run.time, (local @ n).astype(complex), q)
+        y = y - y.mean()
+        s_all = _matrix_pencil(y, dt * q)
+        amps, _ = _amplitudes(t - t[0], y, s_all)
+        rms = _rms_of_terms(t - t[0], s_all, amps)
+        # lightly damped oscillations only (the integrator damps spurious content strongly)
+        keep = (s_all.imag > 1e-6 * w_scale) & (rms > floor * rms.max()) & (np.abs(s_all.real) < 0.02 * s_all.imag)
+        freqs = sorted(float(v) for v in s_all.imag[keep])
+        if not freqs:
+            raise NumericalError(f"rod_frequencies: no {name.replace('_', '-')} mode found: elements={elements}, "
+                                 f"step={step:g} s, duration={duration:g} s")
+        out[name] = freqs[:count]
+    return RodFrequencies(out_of_plane=out["out_of_plane"], in_plane=out["in_plane"], elements=elements,
+                          step=float(step), duration=float(duration))
