@@ -5,7 +5,9 @@ Run:  OMP_NUM_THREADS=1 python benchmarks/bench_impedance.py [--repeat 7]
 Prints the median (and min) of repeated runs of: a margin evaluation (<= 5 ms),
 the critical spin rate to 1e-10 (<= 50 ms), the three lowest roots (<= 50 ms), a
 100-speed Campbell sweep (<= 1 s), and rotating-cantilever frequencies to 1e-9
-beside pybmodes (optional; >= 10x faster) when it is installed.
+beside pybmodes (optional; >= 10x faster than pybmodes at its default accuracy) when it
+is installed: errors against the Hodges-Rutkowski / Wright table, spinstab's n vs 2n
+coefficients, the pybmodes mesh needed for 1e-6 and the time ratios.
 """
 
 from __future__ import annotations
@@ -88,10 +90,113 @@ def main():
         r = f"{med / target:7.2f}" if target else f"{'-':>7s}"
         print(f"{name:48s} {1e3 * med:12.2f} {1e3 * mn:10.2f} {t} {r}")
     print(f"critical spin rates: {lim.critical}; nutation {fr.nutation.frequency:.10g} rad/s")
+    rotating_cantilever_comparison(args.repeat)
+
+
+#: Hodges & Rutkowski (1981) / Wright et al. (1982): uniform rotating cantilever,
+#: omega / sqrt(EI/(mu l^4)) at lambda = W / sqrt(EI/(mu l^4)): flap 1-3, lag 1
+#: (the table of tests/test_impedance_rod_solvers.py).
+CANTILEVER_TABLE = {
+    0: (3.516015, 22.034492, 61.697214, 3.516015),
+    1: (3.681647, 22.181011, 61.841763, 3.543236),
+    4: (5.585001, 24.273349, 63.966760, 3.897723),
+    12: (13.170150, 37.603112, 79.614478, 5.427049),
+}
+
+
+def spinstab_cantilever(lam, doubled=False):
+    """Flap 1-3 and lag 1 of the uniform rotating cantilever, omega / sqrt(EI/(mu l^4))."""
+    eps = 1.0 / lam ** 2 if lam else 1e10  # lambda = 0: a non-rotating rod (eps -> infinity)
+    solver = RadialRodSolver(eps, 0.0, 0.0)
+    if doubled:  # the self-consistency check: twice the verified number of coefficients
+        needed = solver.coefficients_needed
+        solver.coefficients_needed = lambda pmax, shift: 2 * needed(pmax, shift)
+    unit = np.sqrt(eps)
+    return np.concatenate([solver.decoupled("meridian", 3), solver.decoupled("equatorial", 1)]) / unit
+
+
+def rotating_cantilever_comparison(repeat):
+    """spinstab vs the table and vs pybmodes (finite elements), accuracy and speed."""
+    speeds = tuple(CANTILEVER_TABLE)
+    names = ("flap 1", "flap 2", "flap 3", "lag 1")
+    table = {lam: np.array(CANTILEVER_TABLE[lam]) for lam in speeds}
+
+    def run_spinstab():
+        return {lam: spinstab_cantilever(lam) for lam in speeds}
+
+    t = time.perf_counter()
+    ours = run_spinstab()  # the first call verifies the coefficient counts (cold)
+    cold = time.perf_counter() - t
+    warm, _, _ = timeit(run_spinstab, repeat)
+    doubled = {lam: spinstab_cantilever(lam, doubled=True) for lam in speeds}
+    self_diff = max(np.max(np.abs(doubled[lam] / ours[lam] - 1)) for lam in speeds)
+    table_err = max(np.max(np.abs(ours[lam] - table[lam])) for lam in speeds)
+    identity = max(abs(ours[lam][3] ** 2 - (ours[lam][0] ** 2 - lam ** 2)) / ours[lam][3] ** 2 for lam in speeds)
+
+    print()
+    print(f"uniform rotating cantilever, lambda in {speeds}: flap 1-3 + lag 1 "
+          "[omega / sqrt(EI/(mu l^4))]")
+    print(f"spinstab: max |spinstab - table| = {table_err:.1e} (table has 6 decimals); "
+          f"n vs 2n coefficients: max rel. diff {self_diff:.1e}; "
+          f"lag^2 = flap1^2 - lambda^2: rel. residual {identity:.1e}")
     try:
-        import pybmodes  # noqa: F401
+        import pybmodes
     except ImportError:
-        print("pybmodes not installed: comparison skipped (pip install pybmodes)")
+        print("pybmodes not installed: comparison with pybmodes skipped (pip install pybmodes; "
+              "it is an optional benchmark dependency, not a spinstab dependency)")
+        print(f"spinstab: cold {1e3 * cold:.2f} ms, median {1e3 * warm:.2f} ms for the 4 speeds")
+        return
+    import sys
+    import tempfile
+
+    sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+    from pybmodes_uniform import cantilever_frequencies, write_uniform_blade
+
+    default_mesh = 20  # elements of pybmodes' own sample deck 03_rotating_uniform_blade
+
+    with tempfile.TemporaryDirectory() as tmp:
+        def solve(n_elements):
+            decks = {lam: write_uniform_blade(tmp, float(lam), n_elements) for lam in speeds}
+
+            def run():
+                return {lam: np.concatenate(cantilever_frequencies(decks[lam])) for lam in speeds}
+
+            run()  # warm-up (imports, first LAPACK calls)
+            med, _, out = timeit(run, max(3, repeat // 2) if n_elements > 80 else repeat)
+            err = max(np.max(np.abs(out[lam] / ours[lam] - 1)) for lam in speeds)
+            return med, out, err
+
+        med20, fem, err20 = solve(default_mesh)
+        print(f"pybmodes {pybmodes.__version__}, {default_mesh} equal elements (its sample deck's mesh), "
+              "l = 1 m, mu = 1 kg/m, EI_flap = EI_edge = 1 N m^2, W = lambda rad/s")
+        print(f"{'lambda':>6s} {'mode':>7s} {'table':>11s} {'spinstab':>17s} {'spinstab-table':>15s} "
+              f"{'pybmodes':>13s} {'pybmodes-table':>15s} {'pyb/spinstab-1':>15s}")
+        for lam in speeds:
+            for k, name in enumerate(names):
+                print(f"{lam:6g} {name:>7s} {table[lam][k]:11.6f} {ours[lam][k]:17.12f} "
+                      f"{ours[lam][k] - table[lam][k]:15.1e} {fem[lam][k]:13.8f} "
+                      f"{fem[lam][k] - table[lam][k]:15.1e} {fem[lam][k] / ours[lam][k] - 1:15.1e}")
+
+        # smallest uniform mesh with every frequency within 1e-6 of spinstab's
+        n6 = None
+        for n in range(24, 81, 4):
+            med6, _, err6 = solve(n)
+            if err6 < 1e-6:
+                n6 = n
+                break
+        med160, _, err160 = solve(160)
+
+    print(f"{'pybmodes mesh':36s} {'max rel. error':>15s} {'median [ms]':>12s} {'pybmodes/spinstab':>18s}")
+    rows = [(f"{default_mesh} elements (default)", err20, med20)]
+    if n6 is not None:
+        rows.append((f"{n6} elements (first within 1e-6)", err6, med6))
+    rows.append(("160 elements", err160, med160))
+    for name, err, med in rows:
+        print(f"{name:36s} {err:15.1e} {1e3 * med:12.2f} {med / warm:18.1f}")
+    print(f"spinstab: cold {1e3 * cold:.2f} ms, "
+          f"median {1e3 * warm:.2f} ms for the 4 speeds")
+    print(f"time(pybmodes, default mesh) / time(spinstab): {med20 / warm:.1f} (median), "
+          f"{med20 / cold:.1f} (spinstab cold); issue target >= 10")
 
 
 if __name__ == "__main__":
