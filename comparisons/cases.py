@@ -42,7 +42,8 @@ The ``[compare]`` table (every key optional)::
     periods = 6                   # record length in nutation periods (full report)
     quick_periods = 3             # ... in the quick report
     max_duration = 600.0          # s simulated, cap per run
-    elements = 4
+    elements = 8                  # cable elements per rod of the reported run
+    companion_elements = 4        # a second run with fewer elements measures the element error (0: off)
     perturbation = 0.01
 
 Every unknown key is refused with its name (ConfigError).
@@ -69,7 +70,7 @@ COMPARE_KEYS = ("provenance", "description", "quantities", "methods", "critical"
                 "map", "multibody")
 RANGE_KEYS = ("path", "lo", "hi", "points")
 MULTIBODY_KEYS = ("sides", "periods", "quick_periods", "max_duration", "quick_max_duration", "elements",
-                  "perturbation", "step")
+                  "companion_elements", "perturbation", "step")
 
 
 @dataclass
@@ -152,7 +153,8 @@ def default_settings(system: System) -> dict:
         "campbell": dict(crit),
         "map": {"x": dict(crit), "y": y},
         "multibody": {"sides": None, "periods": 8, "quick_periods": 3, "max_duration": 900.0,
-                      "quick_max_duration": 150.0, "elements": 4, "perturbation": 0.01, "step": None},
+                      "quick_max_duration": 150.0, "elements": 8, "companion_elements": 4, "perturbation": 0.01,
+                      "step": None},
     }
 
 

@@ -68,7 +68,6 @@ def plot_convergence(result) -> Figure:
             if len(missing):
                 ax.plot(missing, np.full(len(missing), ax.get_ylim()[1] if ok.any() else 1.0), "x",
                         color=colour, label=f"{basis}: no value")
-        ax.axhline(2.2e-16, color="grey", lw=0.6, ls=":")
         ax.set_title(f"{key}\nexact {exact:.10g}", fontsize=8)
         ax.set_xlabel("modes per rod and plane N")
         ax.set_ylabel("relative error")
@@ -188,6 +187,7 @@ def map_data(system, x: dict, y: dict, nx: int = 24, ny: int = 18, modes=(1, 2),
     ex = np.full((ny, nx), np.nan)
     margin = np.full((ny, nx), np.nan)
     mod = {str(n): np.full((ny, nx), np.nan) for n in modes}
+    mod_margin = {str(n): np.full((ny, nx), np.nan) for n in modes}
     errors = []
     for j, yv in enumerate(ys):
         if progress:
@@ -205,7 +205,8 @@ def map_data(system, x: dict, y: dict, nx: int = 24, ny: int = 18, modes=(1, 2),
                 errors.append(f"exact at ({xv:.4g}, {yv:.4g}): {type(err).__name__}: {err}")
             for n in modes:
                 try:
-                    mod[str(n)][j, i] = float(ModalModel(sp, n, basis).stability().stable)
+                    st_n = ModalModel(sp, n, basis).stability()
+                    mod[str(n)][j, i], mod_margin[str(n)][j, i] = float(st_n.stable), st_n.margin
                 except Exception as err:
                     errors.append(f"modal N={n} at ({xv:.4g}, {yv:.4g}): {type(err).__name__}: {err}")
 
@@ -213,7 +214,8 @@ def map_data(system, x: dict, y: dict, nx: int = 24, ny: int = 18, modes=(1, 2),
         return [[None if not np.isfinite(v) else float(v) for v in row] for row in a]
 
     return {"x_path": x["path"], "y_path": y["path"], "x": xs.tolist(), "y": ys.tolist(), "exact": clean(ex),
-            "margin": clean(margin), "modal": {n: clean(a) for n, a in mod.items()}, "basis": basis,
+            "margin": clean(margin), "modal": {n: clean(a) for n, a in mod.items()},
+            "modal_margin": {n: clean(a) for n, a in mod_margin.items()}, "basis": basis,
             "errors": errors[:20], "n_errors": len(errors)}
 
 
@@ -230,23 +232,35 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
     from matplotlib.patches import Patch
 
     handles += [Patch(color="#d9ecd9", label="exact: stable"), Patch(color="#f4d6d6", label="exact: unstable")]
+    def boundary(verdict, margin, **kw):
+        """Contour of the margin at 0 where it decides the verdict (smooth), else of the verdict."""
+        if not (np.nanmax(verdict) > 0.5 > np.nanmin(verdict)):
+            return
+        if margin is not None and np.all(np.isfinite(margin)) and np.array_equal(verdict > 0.5, margin > 0):
+            ax.contour(X, Y, margin, levels=[0.0], **kw)
+        else:
+            ax.contour(X, Y, verdict, levels=[0.5], **kw)
+
     if np.nanmax(ex) > 0.5 > np.nanmin(ex):
-        ax.contour(X, Y, ex, levels=[0.5], colors="k", linewidths=2)
+        boundary(ex, arr(data["margin"]), colors="k", linewidths=2)
         handles.append(Line2D([], [], color="k", lw=2, label="exact boundary"))
     hatches = {"1": "////", "2": "\\\\\\\\"}
     cols = {"1": "C2", "2": "C1"}
     for n, a in data["modal"].items():
         m = arr(a)
+        mm = arr(data.get("modal_margin", {}).get(n, a)) if "modal_margin" in data else None
         if np.nanmax(m) > 0.5 > np.nanmin(m):
-            ax.contour(X, Y, m, levels=[0.5], colors=cols.get(n, "grey"), linewidths=1.5, linestyles="--")
+            boundary(m, mm, colors=cols.get(n, "grey"), linewidths=1.5, linestyles="--")
+            handles.append(Line2D([], [], color=cols.get(n, "grey"), ls="--",
+                                  label=f"N={n} {data['basis']} boundary"))
+        else:
+            handles.append(Line2D([], [], color=cols.get(n, "grey"), ls="--",
+                                  label=f"N={n} {data['basis']}: {'stable' if np.nanmin(m) > 0.5 else 'unstable'} everywhere"))
         false = np.where((m > 0.5) & (ex < 0.5), 1.0, 0.0)
         if false.any():
             ax.contourf(X, Y, false, levels=[0.5, 1.5], colors="none", hatches=[hatches.get(n, "..")])
-            ax.contour(X, Y, false, levels=[0.5], colors=cols.get(n, "grey"), linewidths=0.5)
-        handles.append(Line2D([], [], color=cols.get(n, "grey"), ls="--",
-                              label=f"N={n} {data['basis']} boundary"))
-        handles.append(Patch(facecolor="none", edgecolor=cols.get(n, "grey"), hatch=hatches.get(n, ".."),
-                             label=f"false stability, N={n}"))
+            handles.append(Patch(facecolor="none", edgecolor=cols.get(n, "grey"), hatch=hatches.get(n, ".."),
+                                 label=f"false stability, N={n} ({int(false.sum())} grid points)"))
     if nominal is not None:
         ax.plot(*nominal, "k*", ms=12)
         handles.append(Line2D([], [], color="k", marker="*", ls="", ms=10, label="this case"))
@@ -313,7 +327,7 @@ def plot_time_history(runs: list, title: str = "") -> Figure:
             ax.plot(t, -env, "r--", lw=0.9)
         fit = run.get("fit", {})
         ax.set_title(f"{label}: exact {'stable' if ex.get('stable') else 'unstable'}, nutation "
-                     f"{ex.get('frequency', float('nan')):.5g} rad/s; exudyn "
+                     f"{ex.get('frequency', float('nan')):.5g} rad/s, growth {ex.get('growth_rate') or 0:.3g} 1/s\nexudyn "
                      f"{fit.get('frequency', float('nan')):.5g} rad/s ({fit.get('direction', '')}), growth "
                      f"{fit.get('growth_rate', float('nan')):.3g} +/- {fit.get('growth_rate_uncertainty', float('nan')):.2g}"
                      f" 1/s, {fit.get('verdict', '')}", fontsize=8)

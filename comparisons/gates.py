@@ -96,16 +96,25 @@ def assert_methods_agree(system, quantity: str = "nutation", methods=("impedance
 
 
 def assert_literature(case, quantity=None, **kw):
-    """Assert that the exact model matches every literature/closed-form reference of a case."""
+    """Assert that the exact model matches every literature/closed-form reference of a case.
+
+    Parameters
+    ----------
+    case : Case or path
+    quantity : str, optional
+        Check only the references of this quantity.
+    """
+    from .literature import reference
+
     case = _case(case)
     if not isinstance(case, Case) or not case.settings["reference"]:
         raise AssertionError("the case names no literature reference ([[compare.reference]])")
-    quantities = [quantity] if quantity else sorted({r["quantity"] if "quantity" in r else "critical"
-                                                    for r in case.settings["reference"]} | {"decoupled"}
-                                                   if any(r["source"] == "hodges_rutkowski_1981"
-                                                          for r in case.settings["reference"]) else
-                                                   {r.get("quantity", "critical") for r in case.settings["reference"]})
-    result = compare(case, methods=("impedance",), quantities=quantities, **kw)
+    tables = [t for t in case.settings["reference"]
+              if quantity is None or reference(case.system, t).quantity == quantity]
+    if not tables:
+        raise AssertionError(f"the case names no literature reference for {quantity!r}")
+    quantities = sorted({reference(case.system, t).quantity for t in tables})
+    result = compare(case, methods=("impedance",), quantities=quantities, references=tables, **kw)
     checked = [e for e in result.entries if e.method == "impedance" and e.tolerance is not None]
     failing = [e for e in result.entries if e.method == "impedance" and e.verdict in ("FAIL", "error")]
     if not checked:

@@ -38,9 +38,14 @@ Methods and what they are held to
     and ``e_h`` the time-step estimate of generalised-alpha, relative phase
     error ``(omega_i h)^2 / 12`` of the inertial-frame motion (omega_i =
     W + omega for the body-frame frequency omega) and algorithmic damping
-    ``omega_i (omega_i h)^3`` for the growth rate, plus 1e-5 relative for four
-    cable elements (exudyn-notes.md). Its stability verdict must equal the
-    exact one on both sides of the limit; an undecided record is "n/a".
+    ``omega_i (omega_i h)^3`` for the growth rate (measured on
+    radial_booms_hub_inertia: step error 1.3e-4 rad/s at h = 0.024 s where
+    the formula gives 1.9e-4), plus the element error measured by a
+    companion run with half the elements (8 vs 4 by default: the 4-element
+    value was 3.8e-4 rad/s off the 8-element one there, the 8-element one
+    1.7e-4 off the exact model, which step and element terms explain). Its
+    stability verdict must equal the exact one on both sides of the limit;
+    an undecided record is "n/a".
 
 Errors are relative: ``|value - reference| / scale`` with ``scale =
 |reference|`` (margins: at least 1e-9 of the largest principal inertia;
@@ -493,7 +498,7 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
                               machine=f"{platform.machine()} {platform.processor() or ''} "
                                       f"{platform.system()} Python {platform.python_version()}".strip())
     exact = _Exact(system)
-    refs = _references(system, settings["reference"])
+    refs = [r for r in _references(system, settings["reference"]) if r.quantity in quantities]
     crit_cfg = settings["critical"] if "critical" in quantities else None
 
     # ---- exact model
@@ -817,10 +822,19 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
                "requested_duration": duration, "elements": cfg["elements"], "step": step, "error": ""}
         label = f"multibody {cfg['elements']} el, h={step:.3g} s, T={duration:.4g} s"
         t0 = time.perf_counter()
+        companion = int(cfg.get("companion_elements", int(cfg["elements"]) // 2) or 0)
+        share = 0.7 if companion else 1.0
         try:
             sim = mb.simulate(sp, duration=duration, elements=int(cfg["elements"]), step=step,
                               perturbation=float(cfg["perturbation"]),
-                              progress=lambda f, k=k: progress((k + f) / len(points), f"exudyn run {k + 1}"))
+                              progress=lambda f, k=k: progress((k + share * f) / len(points),
+                                                               f"exudyn run {k + 1}"))
+            coarse = None
+            if companion:
+                coarse = mb.simulate(sp, duration=duration, elements=companion, step=step,
+                                     perturbation=float(cfg["perturbation"]),
+                                     progress=lambda f, k=k: progress((k + share + (1 - share) * f) / len(points),
+                                                                      f"exudyn run {k + 1} ({companion} el)"))
         except Exception as err:  # NumericalError, or exudyn's own: reported, never hidden
             run["error"] = f"{type(err).__name__}: {err}"
             run["wall_time"] = time.perf_counter() - t0
@@ -834,6 +848,16 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
         f_mb = float(fit.signed_frequency) if hasattr(fit, "signed_frequency") else _signed(fit)
         g_mb = float(fit.growth_rate)
         tol_f, tol_g, e_f, e_g = multibody_tolerances(f_mb, g_mb, W, sim.step, fit)
+        el_f = el_g = 0.0
+        if coarse is not None:
+            cf = coarse.nutation
+            el_f = abs(f_mb - (float(cf.signed_frequency) if hasattr(cf, "signed_frequency") else _signed(cf)))
+            el_g = abs(g_mb - float(cf.growth_rate))
+            # the element term replaces the fixed estimate by the measured E/2 vs E difference
+            tol_f += el_f - MULTIBODY_ELEMENT_ERROR * abs(f_mb)
+            e_f += el_f - MULTIBODY_ELEMENT_ERROR * abs(f_mb)
+            tol_g += el_g
+            run["companion"] = {"elements": companion, "fit": cf.to_dict()}
         t, y = _decimate(sim.time, sim.rates)
         run.update(time=t, rates=y, fit=fit.to_dict(), duration=sim.duration, wall_time=sim.wall_time,
                    step=sim.step, stopped=getattr(sim, "stopped", ""), momentum_drift=getattr(sim, "momentum_drift", None))
@@ -845,7 +869,7 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
             tol = tol_f / sc
             result.entries.append(Entry("nutation", "frequency", "multibody", label, f_mb, ref_f, "exact model",
                                         err, tol, f"3 x fit uncertainty {fit.frequency_uncertainty:.2g} rad/s "
-                                        f"+ time step/elements {e_f:.2g} rad/s", _verdict(err, tol),
+                                        f"+ time step {e_f - el_f:.2g} + elements {el_f:.2g} rad/s", _verdict(err, tol),
                                         unit="rad/s", at=at))
             if ref_g is not None:
                 sg = max(math.hypot(ref_f, ref_g), 1e-300)
@@ -854,7 +878,8 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
                 result.entries.append(Entry("nutation", "growth rate", "multibody", label, g_mb, ref_g,
                                             "exact model", err, tol,
                                             f"3 x fit uncertainty {fit.growth_rate_uncertainty:.2g} 1/s "
-                                            f"+ algorithmic damping {e_g:.2g} 1/s", _verdict(err, tol),
+                                            f"+ algorithmic damping {e_g:.2g} + elements {el_g:.2g} 1/s",
+                                            _verdict(err, tol),
                                             fit.message, unit="1/s", at=at))
         if "stable" in quantities or at:
             v = sim.stable

@@ -1,0 +1,134 @@
+"""The harness and its gates: tolerances that can fail, false stability, free vs fixed translation."""
+
+import json
+
+import numpy as np
+import pytest
+
+from spinstab import set_parameter
+from spinstab.comparisons import (ComparisonResult, assert_methods_agree, check_methods, compare, get_case)
+from spinstab.errors import ConfigError
+
+
+@pytest.fixture(scope="module")
+def false_stability():
+    return compare(get_case("false_stability_radial_booms"), methods=("impedance", "modal"), modes=(1, 2, 4, 8))
+
+
+def test_false_stability_of_one_and_two_cantilever_modes_is_flagged(false_stability):
+    """examples/false_stability_radial_booms.toml: exact limit 0.792 rad/s; N = 1 finds no limit up
+    to 3 rad/s, N = 2 puts it at 1.469 rad/s, so at W = 1.2 both call the craft stable."""
+    r = false_stability
+    bad = [(e.modes, e.basis) for e in r.select("stable", methods=("modal",)) if e.verdict == "FAIL"]
+    assert bad == [(1, "cantilever"), (2, "cantilever")]
+    assert all("false stability" in e.note for e in r.select("stable", methods=("modal",)) if e.verdict == "FAIL")
+    (crit,) = [e.value for e in r.select("critical", methods=("impedance",))]
+    assert crit == pytest.approx(0.79199, abs=1e-5)
+    n2 = [e for e in r.select("critical", methods=("modal",)) if e.modes == 2 and e.basis == "cantilever"]
+    assert n2[0].value == pytest.approx(1.4689, abs=1e-3)
+    n1 = [e for e in r.select("critical", methods=("modal",)) if e.modes == 1 and e.basis == "cantilever"]
+    assert n1[0].value is None and n1[0].verdict == "FAIL"
+
+
+def test_modal_tolerance_from_its_own_convergence_bounds_the_true_error(false_stability):
+    """3 |q_N - q_2N| (never using the exact value) must cover |q_N - exact| for N >= 2 here."""
+    checked = [e for e in false_stability.entries if e.method == "modal" and e.tolerance is not None
+               and e.modes >= 2 and e.quantity in ("margin", "critical", "nutation")]
+    assert len(checked) >= 20
+    assert all(e.verdict == "pass" for e in checked), [(e.label, e.component) for e in checked if e.verdict != "pass"]
+    # and the estimate is informative: within a factor 10 of the true error where the error is resolved
+    ratios = [e.tolerance / e.error for e in checked if e.error > 1e-8]
+    assert max(ratios) < 10 and min(ratios) > 1
+
+
+def test_assert_methods_agree_fails_with_the_table_on_false_stability():
+    case = get_case("false_stability_radial_booms")
+    with pytest.raises(AssertionError) as info:
+        assert_methods_agree(case, quantity="stable", methods=("impedance", "modal"), modes=(1,))
+    msg = str(info.value)
+    assert "modal N=1 cantilever" in msg and "FAIL" in msg and "verdict" in msg.splitlines()[2]
+
+
+def test_assert_methods_agree_passes_for_converged_rotating_modes():
+    """The rotating basis converges fast (measured: nutation error 5.9e-6 at N = 8)."""
+    case = get_case("false_stability_radial_booms")
+    assert_methods_agree(case, quantity="nutation", methods=("impedance", "modal"), modes=(8,),
+                         bases=("rotating",), rtol=2e-5)
+    with pytest.raises(AssertionError, match="held to rtol=1e-07"):
+        assert_methods_agree(case, quantity="nutation", methods=("impedance", "modal"), modes=(8,),
+                             bases=("rotating",), rtol=1e-7)
+
+
+def test_fixed_translation_is_less_stable_than_free_kulla():
+    """Kulla: suppressing the translation makes the system less stable (one axial boom couples them)."""
+    crit = {}
+    for tr in ("free", "fixed"):
+        r = compare(get_case(f"nonsymmetric_axial_{tr}"), methods=("impedance", "modal"), modes=(4,),
+                    bases=("cantilever",), quantities=["critical", "margin"])
+        (e,) = r.select("critical", methods=("impedance",))
+        crit[tr] = e.value
+        (m,) = [x for x in r.select("critical", methods=("modal",))]
+        assert m.verdict == "pass"
+    assert crit["fixed"] < crit["free"]
+    assert (crit["free"] - crit["fixed"]) / crit["free"] == pytest.approx(2.23e-3, rel=0.01)
+
+
+def test_result_round_trips_through_json(tmp_path, false_stability):
+    path = tmp_path / "r.json"
+    false_stability.save(path)
+    back = ComparisonResult.load(path)
+    assert back.table() == false_stability.table()
+    assert json.loads(false_stability.to_json())["counts"] == false_stability.counts()
+    fig = back.plot()
+    assert len(fig.axes) == 1
+
+
+def test_errors_of_a_method_are_reported_not_hidden(monkeypatch):
+    import spinstab.impedance as imp
+
+    def broken(system, max_frequency=None):
+        raise RuntimeError("root finder exploded")
+
+    monkeypatch.setattr(imp, "natural_frequencies", broken)
+    r = compare(get_case("model2_eq34"), methods=("impedance",), quantities=["nutation", "margin"])
+    (e,) = [e for e in r.entries if e.quantity == "nutation"]
+    assert e.verdict == "error" and "exploded" in e.note
+    assert not r.passed
+
+
+def test_bad_arguments_are_refused():
+    case = get_case("model2_eq34")
+    with pytest.raises(ConfigError, match="methods"):
+        compare(case, methods=("impedance", "fem"))
+    with pytest.raises(ConfigError, match="quantities"):
+        compare(case, quantities=["nutaton"])
+    with pytest.raises(ConfigError, match="modes"):
+        compare(case, modes=(0,))
+
+
+def test_modal_nutation_mismatch_names_the_matching_root():
+    """Model 2 past its limit: both models have a root at 0.5956 and at 0.0836 rad/s, but the exact
+    model calls 0.5956 the nutation (largest hub participation), the modal one 0.0836 (continued
+    from the rigid body). The harness fails the entry and says so (reported to the impedance owner)."""
+    r = compare(get_case("model2_eq34"), methods=("impedance", "modal"), modes=(4,), bases=("cantilever",),
+                quantities=["nutation"])
+    (e,) = [e for e in r.select("nutation", methods=("modal",), component="frequency")]
+    if e.verdict == "pass":
+        return  # the two models agree on the labelling again
+    assert "call different roots the nutation" in e.note
+    near = float(e.note.split("= ")[1].split(" ")[0])
+    assert near == pytest.approx(abs(e.reference), rel=1e-5)  # the 4-mode rod root (measured 9e-7)
+
+
+def test_multibody_tolerance_model():
+    """3 sigma of the fit plus (omega_i h)^2/12 phase error and omega_i (omega_i h)^3 damping."""
+    from spinstab.comparisons.harness import multibody_tolerances
+
+    class Fit:
+        frequency_uncertainty = 1e-5
+        growth_rate_uncertainty = 2e-6
+
+    tf, tg, ef, eg = multibody_tolerances(0.5, 0.0, 2.0, 0.01, Fit())
+    wi = 2.5
+    assert ef == pytest.approx(wi * (wi * 0.01) ** 2 / 12 + 1e-5 * 0.5)
+    assert tf == pytest.approx(3e-5 + ef) and tg == pytest.approx(6e-6 + wi * (wi * 0.01) ** 3)
