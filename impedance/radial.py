@@ -79,6 +79,7 @@ class RadialRodSolver:
         self.beta = float(beta)
         self.tau_w = float(tau_w)
         self._verified = {}
+        self._decoupled_cache = {}
         t0 = rho + 0.5 + beta * (1.0 + rho)
         if t0 <= 0:
             raise NumericalError(f"radial rod with rho = {rho:g}, tip ratio {beta:g} has no tension "
@@ -229,39 +230,83 @@ class RadialRodSolver:
 
         Rod clamped to a hub spinning at W about an inertially fixed axis;
         meridian plane = flapwise (out of plane), equatorial = in-plane.
+        The equatorial operator is the meridian one shifted by the
+        centrifugal softening (c = s^2/W^2 - 1 instead of s^2/W^2, tip row
+        included), so omega_eq^2 = omega_mer^2 - W^2 exactly: only the
+        meridian problem is solved.
 
         Returns
         -------
         ndarray of float, shape (count,)
-            omega / W, ascending. An equatorial frequency may be imaginary
-            (statically unstable rod): then a NumericalError is raised.
-        """
-        shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
-        n = max(self._solve(np.zeros(1, complex), shift)[1], 48)
-        P, Q, R, _, _ = self._operators(n)
+            omega / W, ascending.
 
-        def pencil(nu):
-            # eps^-1 L at (omega/W)^2 = nu eps, i.e. omega^2 mu l^4/EI = nu; the three
-            # homogeneous boundary rows (in Q) are left unscaled
-            M = P + (Q - shift * R) / self.epsilon - nu * R
-            M[:3] = Q[:3]
-            return M
+        Raises
+        ------
+        NumericalError
+            If an equatorial frequency would be imaginary (a statically
+            unstable rod, which a radial rod pointing outwards never is).
+        """
+        if plane not in ("equatorial", "meridian"):
+            raise ValueError(f"plane must be 'equatorial' or 'meridian', got {plane!r}")
+        mer = self._meridian_frequencies(max(count, 4))[:count]
+        if plane == "meridian":
+            return mer.copy()
+        if np.any(mer ** 2 <= 1.0):
+            raise NumericalError(f"radial rod (eps = {self.epsilon:g}, rho = {self.rho:g}) is statically "
+                                 "unstable in the equatorial plane")
+        return np.sqrt(mer ** 2 - 1.0)
+
+    def _meridian_frequencies(self, count):
+        cached = self._decoupled_cache.get(count)
+        if cached is not None:
+            return cached
+        def pencil_of(n):
+            P, Q, R, _, _ = self._operators(n)
+
+            def pencil(nu):
+                # eps^-1 L at (omega/W)^2 = nu eps, i.e. omega^2 mu l^4/EI = nu; the three
+                # homogeneous boundary rows (in Q) are left unscaled. nu may be an array.
+                nu = np.atleast_1d(nu)
+                M = (P + Q / self.epsilon) - nu[:, None, None] * R
+                M[:, :3] = Q[:3]
+                return M
+            return pencil, R
 
         # 1. estimates: eigenvalues of pencil(0)^-1 R are 1/nu. (QZ on the singular pencil
         #    itself loses the low modes to the spurious infinite ones.)
-        inv = scipy.linalg.eigvals(np.linalg.solve(pencil(0.0), R))
+        n0 = max(self._solve(np.zeros(1, complex), 0.0)[1], 8 * count + 8)
+        pencil, R = pencil_of(n0)
+        inv = scipy.linalg.eigvals(np.linalg.solve(pencil(0.0)[0], R))
         nu = 1.0 / inv[np.abs(inv) > 1e-300]
         nu = np.sort(nu[(nu.real > 0) & (np.abs(nu.imag) <= 1e-6 * np.abs(nu))].real)[:count]
         if len(nu) < count:
             raise NumericalError(f"radial rod: only {len(nu)} of {count} decoupled frequencies found "
-                                 f"(eps = {self.epsilon:g}, rho = {self.rho:g}, n = {n})")
-        # 2. refine each to machine precision: secant iteration on the reciprocal of a
+                                 f"(eps = {self.epsilon:g}, rho = {self.rho:g}, n = {n0})")
+        # the refinement uses the number of coefficients verified up to the highest frequency
+        n = self.coefficients_needed(2.0 ** np.ceil(np.log2(np.sqrt(nu[-1] * self.epsilon) * 1.1)), 0.0)
+        pencil, _ = pencil_of(n)
+        # 2. refine all to machine precision at once: secant iteration on the reciprocal of a
         #    generic response u^T pencil(nu)^-1 b, which has a simple zero at each
         #    eigenvalue (the BVP solves are accurate where the eigensolver is not)
-        q = _reciprocal_response(lambda x: pencil(x), n)
-        for i, x1 in enumerate(nu):
-            nu[i] = _secant_zero(q, x1, x1 * (1 - 1e-7), tol=1e-15, maxit=30)[0].real
-        return np.sqrt(nu * self.epsilon)
+        rng = np.random.default_rng(12345)
+        u, b = rng.standard_normal(n), rng.standard_normal(n)
+        b[:3] = 0.0
+
+        def q(x):
+            return 1.0 / (np.linalg.solve(pencil(x), np.broadcast_to(b, (len(x), n))[..., None])[..., 0] @ u)
+
+        x0, x1 = nu * (1 - 1e-7), nu.copy()
+        f0, f1 = q(x0), q(x1)
+        for _ in range(30):
+            act = (f1 != f0) & (np.abs(x1 - x0) > 1e-15 * np.abs(x1))
+            if not act.any():
+                break
+            x2 = x1[act] - f1[act] * (x1[act] - x0[act]) / (f1[act] - f0[act])
+            x0[act], f0[act] = x1[act], f1[act]
+            x1[act], f1[act] = x2, q(x2)
+        out = np.sqrt(x1 * self.epsilon)
+        self._decoupled_cache[count] = out
+        return out
 
     def damped_pole(self, omega_over_w: float, plane: str) -> complex:
         """The damped decoupled root p = s/W near the undamped frequency omega/W.
