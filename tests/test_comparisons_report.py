@@ -1,0 +1,78 @@
+"""spinstab report / compare: files written, images that exist, JSON contracts, progress on stderr."""
+
+import json
+import re
+import subprocess
+import sys
+
+import pytest
+
+from spinstab.cli import main
+from spinstab.comparisons import catalogue_paths
+
+CASE = next(p for p in catalogue_paths() if p.stem == "model2_eq34")
+
+
+@pytest.fixture(scope="module")
+def quick_report(tmp_path_factory):
+    out = tmp_path_factory.mktemp("report")
+    proc = subprocess.run([sys.executable, "-m", "spinstab", "report", str(CASE), "--out", str(out), "--quick",
+                           "--methods", "impedance,modal"], capture_output=True, text=True, timeout=600)
+    return out, proc
+
+
+def test_report_writes_html_markdown_json_and_figures(quick_report):
+    out, proc = quick_report
+    assert proc.returncode == 0, proc.stderr
+    for name in ("index.html", "report.md", "results.json"):
+        assert (out / name).stat().st_size > 1000
+    html = (out / "index.html").read_text()
+    images = re.findall(r"<img src='([^']+)'", html)
+    assert {"model2_eq34/convergence.png", "model2_eq34/campbell.png", "model2_eq34/map.png",
+            "kulla/fig4.png", "kulla/fig7.png"} <= set(images)
+    for rel in images:
+        data = (out / rel).read_bytes()
+        assert data[:8] == b"\x89PNG\r\n\x1a\n" and len(data) > 5000, rel
+    md = (out / "report.md").read_text()
+    assert "| quantity | method | value | reference |" in md and "Kulla eq. 33, 34" in md
+
+
+def test_results_json_holds_the_matrix_and_the_figure_data(quick_report):
+    out, _ = quick_report
+    doc = json.loads((out / "results.json").read_text())
+    (case,) = doc["cases"]
+    entries = case["comparison"]["entries"]
+    crit = [e for e in entries if e["quantity"] == "critical" and e["method"] == "impedance"]
+    assert crit[0]["verdict"] == "pass" and crit[0]["error"] < 1e-10
+    assert {"campbell", "map"} <= set(case["figure_data"])
+    assert len(case["figure_data"]["map"]["x"]) == 14
+
+
+def test_report_progress_bar_goes_to_stderr(quick_report):
+    _, proc = quick_report
+    assert "100.0%" in proc.stderr and "[####" in proc.stderr
+    assert "report written to" in proc.stdout
+
+
+def test_compare_command_prints_the_matrix_and_json(capsys):
+    assert main(["compare", str(CASE), "--methods", "impedance", "--quantities", "critical,margin"]) == 0
+    text = capsys.readouterr().out
+    assert "critical body.inertia[2] #1" in text and "pass" in text
+    assert main(["compare", str(CASE), "--methods", "impedance,modal", "--modes", "1,2", "--json",
+                 "--quantities", "critical"]) == 0
+    d = json.loads(capsys.readouterr().out)
+    assert d["name"] == "model2_eq34" and d["settings"]["modes"] == [1, 2]
+    assert all(e["verdict"] in ("pass", "FAIL", "reference", "n/a", "error") for e in d["entries"])
+
+
+def test_compare_strict_exits_1_on_a_failure(capsys):
+    case = next(p for p in catalogue_paths() if p.stem == "false_stability_radial_booms")
+    assert main(["compare", str(case), "--methods", "modal", "--modes", "1", "--quantities", "stable",
+                 "--strict"]) == 1
+    assert "false stability" not in capsys.readouterr().err
+
+
+def test_compare_bad_input_exit_2(tmp_path, capsys):
+    assert main(["compare", str(CASE), "--methods", "fem"]) == 2
+    assert "--methods" in capsys.readouterr().err
+    assert main(["compare", str(tmp_path / "missing.toml")]) == 2
