@@ -226,7 +226,12 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
     X, Y = np.meshgrid(data["x"], data["y"])
     arr = lambda a: np.array([[np.nan if v is None else v for v in row] for row in a], dtype=float)  # noqa: E731
     ex = arr(data["exact"])
-    ax.contourf(X, Y, np.nan_to_num(ex, nan=0.5), levels=[-0.5, 0.5, 1.5], colors=["#f4d6d6", "#d9ecd9"])
+    em = arr(data["margin"])
+    if np.all(np.isfinite(em)) and np.array_equal(ex > 0.5, em > 0):
+        # the margin decides the verdict everywhere: fill by its sign (smooth boundary)
+        ax.contourf(X, Y, em, levels=[-np.inf, 0.0, np.inf], colors=["#f4d6d6", "#d9ecd9"])
+    else:
+        ax.contourf(X, Y, np.nan_to_num(ex, nan=0.5), levels=[-0.5, 0.5, 1.5], colors=["#f4d6d6", "#d9ecd9"])
     handles = []
     from matplotlib.lines import Line2D
     from matplotlib.patches import Patch
