@@ -164,16 +164,23 @@ def _decimate(t: np.ndarray, z: np.ndarray, q: int):
     delay of half its length is accounted for in the returned times.
     """
     if q <= 1:
-        return t, z
+        return t, z, None
     from scipy.signal import fftconvolve, firwin
 
     ntaps = 16 * q + 1
     if ntaps >= len(z) // 2:
-        return t[::q], z[::q]
+        return t[::q], z[::q], None
     taps = firwin(ntaps, 0.8 / q)
     zf = fftconvolve(z, taps, mode="valid")
     tf = t[(ntaps - 1) // 2: (ntaps - 1) // 2 + len(zf)]
-    return tf[::q], zf[::q]
+    dt = t[1] - t[0]
+    lags = (np.arange(ntaps) - (ntaps - 1) // 2) * dt
+
+    def gain(s):
+        """Filter gain on exp(s t): sum_j b_j exp(-s lag_j) (convolution flips the taps)."""
+        return np.exp(-np.outer(np.atleast_1d(s), lags)) @ taps[::-1]
+
+    return tf[::q], zf[::q], gain
 
 
 def _matrix_pencil(z: np.ndarray, dt: float, max_order: int = MAX_ORDER, rtol: float = 1e-8):
@@ -217,10 +224,12 @@ def _rms_of_terms(t, exponents, amps):
 # the fit of one record
 
 
-def _fit_record(t: np.ndarray, z: np.ndarray, dt: float):
+def _fit_record(t: np.ndarray, z: np.ndarray, dt: float, gain=None, t_start=None):
     """Fit one (decimated) record; returns a dict with the nutation estimate.
 
-    Time is measured from the record's midpoint. The matrix pencil gives all
+    Time is measured from the record's midpoint; ``gain`` (the decimation
+    filter's gain on each exponential) and ``t_start`` (the undecimated
+    record's first time) refer the amplitude to the original record. The matrix pencil gives all
     exponents; the nutation's (sigma, lambda) are then refined by variable
     projection (amplitudes of every term linear, the other exponents held at
     their pencil values) and their covariance taken from that fit.
@@ -290,8 +299,11 @@ def _fit_record(t: np.ndarray, z: np.ndarray, dt: float):
         freq = -freq
         a_main, b_main = b_main, a_main
     n_nut = 2 if elliptic else 1
-    amp0 = float(np.abs(amps[:n_nut]).sum() * math.exp(theta[0] * tc[0]))
-    modes = [Mode(s=complex(e), amplitude=complex(a), rms=float(m)) for e, a, m in zip(ex, amps, rms_all)]
+    amps_true = amps / gain(ex) if gain is not None else amps
+    t0 = (t_start if t_start is not None else t[0]) - 0.5 * (t[0] + t[-1])
+    amp0 = float(np.abs(amps_true[:n_nut]).sum() * math.exp(theta[0] * t0))
+    modes = [Mode(s=complex(e), amplitude=complex(a), rms=float(m))
+             for e, a, m in zip(ex, amps_true, rms_all)]
     fitted = _basis(tc, ex) @ amps
     return {
         "frequency": float(freq), "growth_rate": float(theta[0]),
@@ -333,7 +345,10 @@ def fit_nutation(time, rates, *, skip: float = 0.0, significance: float = SIGNIF
         Non-finite rates, or no oscillation found in the record.
     """
     t = np.asarray(time, dtype=float)
-    y = np.asarray(rates, dtype=float)
+    y = np.asarray(rates)
+    if np.iscomplexobj(y):
+        raise ValueError("rates must be real: shape (n, 2) or (n, 3) body-frame components")
+    y = y.astype(float)
     if t.ndim != 1 or y.ndim != 2 or y.shape[0] != t.shape[0] or y.shape[1] not in (2, 3):
         raise ValueError(f"time must have shape (n,) and rates (n, 2) or (n, 3); got {t.shape} and {y.shape}")
     if skip > 0:
@@ -355,8 +370,8 @@ def fit_nutation(time, rates, *, skip: float = 0.0, significance: float = SIGNIF
         # decimate towards PENCIL_SAMPLES, but keep >= 10 samples per nutation period
         q = max(1, len(zz) // PENCIL_SAMPLES)
         while True:
-            td, zd = _decimate(tt, zz, q)
-            res = _fit_record(td, zd, dt * q)
+            td, zd, gain = _decimate(tt, zz, q)
+            res = _fit_record(td, zd, dt * q, gain=gain, t_start=tt[0])
             if q == 1 or abs(res["frequency"]) * dt * q < 2 * math.pi / 10:
                 return res
             q = max(1, q // 2)

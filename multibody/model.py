@@ -242,6 +242,38 @@ def _rotation_to(e: np.ndarray) -> np.ndarray:
     return np.column_stack([e, n1, n2])
 
 
+def hermite_bending_gram(length: float) -> np.ndarray:
+    """``G_jk = int_0^L S_j'' S_k'' dx`` of the cubic Hermite shape functions, shape (4, 4).
+
+    The shapes are exudyn's ANCF cable ones (position, slope, position, slope
+    per element of length L), so G is the classical Euler-Bernoulli element
+    stiffness matrix divided by EI.
+    """
+    L = float(length)
+    return np.array([[12 / L ** 3, 6 / L ** 2, -12 / L ** 3, 6 / L ** 2],
+                     [6 / L ** 2, 4 / L, -6 / L ** 2, 2 / L],
+                     [-12 / L ** 3, -6 / L ** 2, 12 / L ** 3, -6 / L ** 2],
+                     [6 / L ** 2, 2 / L, -6 / L ** 2, 4 / L]])
+
+
+def axial_damping_correction(length: float, bending_damping: float, spin_rate: float) -> np.ndarray:
+    """Stiffness-like matrix that makes exudyn's cable damping material for an axial rod, (12, 12).
+
+    exudyn's ``ObjectANCFCable`` damps the inertial rate of its curvature
+    vector ``kappa = r' x r'' / |r'|^2``; the material (Kelvin-Voigt) damping
+    of the theory acts on the rate seen in the rod's own, spinning frame,
+    ``kappa_dot - Omega x kappa``. For a rod along the spin axis (direction
+    e3), linearised about the straight rod (``kappa = e3 x r''``,
+    ``Omega x kappa = -W r''``), the missing term adds to the element's
+    left-hand side ``d W int S_j'' (r'' x e3) dx``, i.e. ``K q`` with
+    ``K = d W kron(G, E)``, G from :func:`hermite_bending_gram` and
+    ``E q = q x e3`` (DERIVATION.md, "Damping"). K is antisymmetric (a
+    circulatory force); radial rods need no such term at linear order.
+    """
+    E = np.array([[0.0, 1.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    return bending_damping * spin_rate * np.kron(hermite_bending_gram(length), E)
+
+
 def rod_tension(system: System, index: int, x) -> np.ndarray:
     """Centrifugal tension of rod ``index`` in steady spin, N.
 
@@ -318,7 +350,7 @@ def _rotor_split(system: System):
 
 def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: float = 0.01, *,
                 axial_strain: float = DEFAULT_AXIAL_STRAIN, prestretch: bool = True,
-                rotation_node: str = "RotVecLG", rotor_node: str = "Rxyz",
+                rotation_node: str = "RotVecLG", rotor_node: str = "Rxyz", clamp_node: str = "Rxyz",
                 driven: bool = False) -> MultibodyModel:
     """Build and assemble the exudyn model of ``system`` in steady spin.
 
@@ -338,9 +370,9 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
         Start the radial rods stretched to their centrifugal equilibrium
         (the only deformation of steady spin with straight rods); False starts
         them unstretched (for measuring the start-up transient).
-    rotation_node, rotor_node : {"RotVecLG", "Rxyz"}
-        exudyn node type of the hub (and clamp nodes) and of the rotors
-        (DESIGN.md, "Rotation parameters").
+    rotation_node, rotor_node, clamp_node : {"RotVecLG", "Rxyz"}
+        exudyn node type of the hub, of the rotors and of the massless clamp
+        nodes (DESIGN.md, "Rotation parameters").
     driven : bool
         Hub driven at constant spin about the inertially fixed body axis 3
         through the composite centre of mass: its inertia is multiplied by
@@ -362,7 +394,7 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
     from exudyn.itemInterface import (MarkerBodyPosition, MarkerBodyRigid, MarkerNodeCoordinates,
                                       MarkerNodePosition, MarkerNodeRigid, NodePointSlope1,
                                       NodeRigidBodyRotVecLG, ObjectANCFCable,
-                                      ObjectConnectorCoordinateVector, ObjectGround,
+                                      ObjectConnectorCoordinateVector, ObjectGenericODE2, ObjectGround,
                                       ObjectJointPrismaticX, ObjectJointRevoluteZ,
                                       ObjectJointSpherical, ObjectMassPoint, ObjectRigidBody,
                                       SensorNode)
@@ -446,12 +478,16 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
             positions.append(ref)
         objs = []
         el_len = l / elements
+        d = rod.damping * rod.bending_stiffness
+        correction = (axial_damping_correction(el_len, d, W) if rod.kind != RADIAL and d > 0 else None)
         for a, b in zip(nodes[:-1], nodes[1:]):
             objs.append(mbs.AddObject(ObjectANCFCable(
                 nodeNumbers=[a, b], length=el_len, massPerLength=rod.mass_per_length,
-                bendingStiffness=rod.bending_stiffness, axialStiffness=ea,
-                bendingDamping=rod.damping * rod.bending_stiffness,
+                bendingStiffness=rod.bending_stiffness, axialStiffness=ea, bendingDamping=d,
                 visualization={"show": False, "radius": 0.0, "color": [-1.0, -1.0, -1.0, -1.0]})))
+            if correction is not None:
+                mbs.AddObject(ObjectGenericODE2(nodeNumbers=[a, b], stiffnessMatrix=correction,
+                                                massMatrix=np.zeros((12, 12)), dampingMatrix=np.zeros((12, 12))))
         # clamp, part 1: root point fixed to the hub
         local_root = p0 - hub_pos  # hub axes = body axes, hub rotation = identity at t = 0
         m_h = mbs.AddMarker(MarkerBodyPosition(bodyNumber=hub_body, localPosition=list(local_root)))
@@ -466,7 +502,7 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
         Re = _rotation_to(e)
         aux_ref = p0 + e
         aux_pos = p0 + (1.0 + strain[0]) * e
-        aux = _add_rigid_node(mbs, rotation_node, aux_ref, np.eye(3), rigid_velocity(aux_pos), omega0,
+        aux = _add_rigid_node(mbs, clamp_node, aux_ref, np.eye(3), rigid_velocity(aux_pos), omega0,
                               displacement=strain[0] * e)
         aux_body = mbs.AddObject(ObjectRigidBody(nodeNumber=aux, mass=0.0, inertia=[0.0] * 6))
         m_axis = mbs.AddMarker(MarkerBodyRigid(bodyNumber=hub_body,

@@ -42,10 +42,12 @@ DEFAULT_PERIODS = 12
 #: longer the small nutation the fit and the linear theory describe).
 AMPLITUDE_LIMIT = 0.1
 
-#: Largest tolerated relative drift of the total angular momentum (the
+#: Largest tolerated relative drift of the total angular momentum. The
 #: integrator's own drift is O((W h)^2), about 1e-6 at 50 steps per spin
-#: period, DESIGN.md; a blow-up exceeds this within a few steps).
-MOMENTUM_TOLERANCE = 1e-4
+#: period, and exudyn's cable damping drains a little spin at second order in
+#: the bending amplitude (up to 1e-4 in 100 s for very flexible, heavily
+#: damped booms; DESIGN.md); a numerical blow-up exceeds 1e-3 within steps.
+MOMENTUM_TOLERANCE = 1e-3
 
 #: Start-up transient left out of the fit, in steps (high-frequency content
 #: of the initial state is damped by the integrator within this time).
@@ -659,7 +661,7 @@ def rod_frequencies(system: System, rod: int = 0, elements: int = 8, step: float
     q = max(1, int(2 * math.pi / (12 * 1.3 * wn * dt)))
     out = {}
     for name, n in (("out_of_plane", n_out), ("in_plane", n_in)):
-        t, y = _decimate(run.time, (local @ n).astype(complex), q)
+        t, y, _ = _decimate(run.time, (local @ n).astype(complex), q)
         y = y - y.mean()
         s_all = _matrix_pencil(y, dt * q)
         amps, _ = _amplitudes(t - t[0], y, s_all)
