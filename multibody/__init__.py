@@ -16,18 +16,22 @@ Public API (SI units, body frame):
   uncertainties, ``.stable``, ``.time``, ``.rates``, ``.to_dict()``, ``.plot()``)
 - :func:`fit_nutation` (time, rates) -> :class:`NutationFit`, usable on any record
 - :func:`build_model` and :func:`integrate` for custom experiments
-- :func:`default_step`, :func:`default_duration`, :func:`rigid_nutation_frequency`
+- :func:`rod_frequencies`: a rod's own frequencies on a hub driven at constant spin
+- :func:`default_step`, :func:`default_duration`, :func:`default_elements`,
+  :func:`rigid_nutation_frequency`
 
 Design, element choice and measured convergence: ``multibody/DESIGN.md``.
 """
 
 from .fit import Mode, NutationFit, fit_nutation
 from .model import DEFAULT_ELEMENTS, MultibodyModel, build_model
-from .simulation import (Integration, SimulationResult, angular_momentum, default_duration, default_step,
-                       integrate, rigid_nutation_frequency, simulate)
+from .simulation import (Integration, RodFrequencies, SimulationResult, angular_momentum, default_duration,
+                         default_elements, default_step, integrate, rigid_nutation_frequency,
+                         rod_frequencies, simulate)
 
 __all__ = [
     "simulate", "SimulationResult", "fit_nutation", "NutationFit", "Mode",
     "build_model", "MultibodyModel", "integrate", "Integration", "angular_momentum",
-    "default_step", "default_duration", "rigid_nutation_frequency", "DEFAULT_ELEMENTS",
+    "default_step", "default_duration", "default_elements", "rigid_nutation_frequency", "DEFAULT_ELEMENTS",
+    "rod_frequencies", "RodFrequencies",
 ]

@@ -97,13 +97,30 @@ def rod_frequency_estimate(system: System, index: int) -> float:
     return w0 + W
 
 
+def default_elements(system: System) -> int:
+    """Default cable elements per rod: ``ceil(1 / sqrt(eps))`` for the most
+    flexible rod, between 4 and 32.
+
+    The root boundary layer of a flexible boom in the centrifugal field is
+    about ``sqrt(eps) l`` wide; one element per layer width keeps the nutation
+    frequency within about 1e-4 (DESIGN.md, "Element count": eps = 0.0625 with
+    4 elements: +5e-5; eps = 2.3e-3 with 8: -3.5e-2, with 16: -2.8e-3).
+    """
+    if not system.rods:
+        return DEFAULT_ELEMENTS
+    eps = min(fr.epsilon for fr in system.rod_frames)
+    return int(min(32, max(DEFAULT_ELEMENTS, math.ceil(1.0 / math.sqrt(eps)))))
+
+
 def default_step(system: System) -> float:
     """Default time step, s: ``STEPS_PER_PERIOD`` steps per period of the
     fastest motion that matters for the nutation.
 
     That is the largest of the spin rate, the rigid nutation frequency, each
-    rotor's absolute spin rate and the first rod frequencies (rods stiffer than
-    ten times the spin are quasi-static for the nutation and are capped there).
+    rotor's absolute spin rate and the first rod frequencies, the latter capped
+    at three times the largest of the others: a rod mode well above the
+    nutation responds quasi-statically, and its period error then enters the
+    nutation only through (nutation frequency x step)^2 (DESIGN.md, "Time step").
     """
     W = system.spin_rate
     nut = abs(rigid_nutation_frequency(system)) if math.isfinite(rigid_nutation_frequency(system)) else W
@@ -114,7 +131,8 @@ def default_step(system: System) -> float:
 
         parts, _, _ = _rotor_split(system)
         rates += [W + abs(r.momentum) / p[1][2] for r, p in zip(system.rotors, parts)]
-    rates += [min(rod_frequency_estimate(system, i), 10 * fast) for i in range(len(system.rods))]
+    cap = 3 * max(rates)
+    rates += [min(rod_frequency_estimate(system, i), cap) for i in range(len(system.rods))]
     return 2 * math.pi / (STEPS_PER_PERIOD * max(rates))
 
 
@@ -485,7 +503,8 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         Simulated time, s. Default :func:`default_duration`
         (``DEFAULT_PERIODS`` rigid nutation periods).
     elements : int, optional
-        ANCF cable elements per rod. Default 4.
+        ANCF cable elements per rod. Default :func:`default_elements`
+        (``ceil(1 / sqrt(eps))``, 4 to 32).
     step : float, optional
         Time step, s. Default :func:`default_step`.
     perturbation : float
@@ -511,7 +530,7 @@ def simulate(system: System, duration: float | None = None, elements: int | None
     """
     wall0 = _time.perf_counter()
     if elements is None:
-        elements = DEFAULT_ELEMENTS
+        elements = default_elements(system)
     if step is None:
         step = default_step(system)
     if duration is None:
