@@ -470,7 +470,6 @@ class SimulationResult:
         ax1.plot(t, w[:, 0], lw=0.8, label=r"$\Omega_1$")
         ax1.plot(t, w[:, 1], lw=0.8, label=r"$\Omega_2$")
         nf = self.nutation
-        tm = 0.5 * (t[0] + t[-1])
         env = nf.amplitude * np.exp(nf.growth_rate * (t - t[0]))
         ax1.plot(t, env, "k--", lw=0.8, label=f"fit envelope, growth {nf.growth_rate:.3g} 1/s")
         ax1.plot(t, -env, "k--", lw=0.8)
@@ -478,10 +477,10 @@ class SimulationResult:
         ax1.legend(loc="upper right", fontsize=8)
         ax1.set_title(f"{self.system_name or 'multibody simulation'}: nutation {nf.frequency:.6g} rad/s "
                       f"(+/- {nf.frequency_uncertainty:.2g}), {nf.verdict}")
-        ax2.plot(t, w[:, 2], lw=0.8, color="C2")
-        ax2.set_ylabel(r"$\Omega_3$ [rad/s]")
+        W = float(self.settings.get("spin_rate", np.median(w[:, 2])))
+        ax2.plot(t, w[:, 2] - W, lw=0.8, color="C2")
+        ax2.set_ylabel(r"$\Omega_3 - W$ [rad/s]")
         ax2.set_xlabel("time [s]")
-        del tm
         return fig
 
 
@@ -545,7 +544,7 @@ def simulate(system: System, duration: float | None = None, elements: int | None
     model = build_model(system, elements, perturbation, axial_strain=axial_strain)
     run = integrate(model, duration, step, progress=progress, amplitude_limit=amplitude_limit,
                     spectral_radius=spectral_radius, newton_tolerance=newton_tolerance)
-    settings = {"spectral_radius": spectral_radius, "newton_tolerance": newton_tolerance,
+    settings = {"spin_rate": system.spin_rate, "spectral_radius": spectral_radius, "newton_tolerance": newton_tolerance,
                 "axial_strain": axial_strain, "amplitude_limit": amplitude_limit,
                 "axial_stiffness": [r.axial_stiffness for r in model.rods],
                 "rotor_inertia": [list(r.inertia) for r in model.rotors]}
