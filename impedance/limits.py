@@ -127,8 +127,15 @@ def critical_values(system, path: str, lo: float, hi: float, points: int = 41,
                 candidates.append(a)
                 continue
             if fa * fb < 0:
-                x = scipy.optimize.brentq(fun, a, b, xtol=rtol * abs(b) + 1e-300, rtol=max(rtol, 4e-16),
-                                          maxiter=200)
+                try:
+                    x = scipy.optimize.brentq(fun, a, b, xtol=rtol * abs(b) + 1e-300, rtol=max(rtol, 4e-16),
+                                              maxiter=200)
+                except NumericalError:
+                    if is_margin:
+                        # brent closed in on a pole of K (a supercritical axial rod), where
+                        # A(0) is ill-conditioned: a pole, not a root of the margin
+                        continue
+                    raise
                 if is_margin:
                     # a pole of K (supercritical axial rod) also changes the sign: there the
                     # margin is large, at a root it is ~ 0

@@ -166,17 +166,20 @@ class ImpedanceModel:
         the body. (Omega3~ and c3 have zero rows and columns at s = 0.)
         """
         A0 = self.matrix(0.0)
+        # A(0) is real (s = 0 is on the real axis); its imaginary part is round-off, which
+        # grows with |A| next to a supercritical axial rod's pole: judged against |A(0)|
+        if np.abs(A0.imag).max() > 1e-6 * np.abs(A0).max():
+            raise NumericalError(f"A(0) is not real: imaginary part {np.abs(A0.imag).max():.3g} "
+                                 f"against entries up to {np.abs(A0).max():.3g}")
+        A0 = A0.real
         rot, tr = [0, 1], [3, 4]
         S = A0[np.ix_(rot, rot)]
         if self.system.translation == "free":
             S = S - A0[np.ix_(rot, tr)] @ np.linalg.solve(A0[np.ix_(tr, tr)], A0[np.ix_(tr, rot)])
         K = _J2T @ S / self.W
-        # checked against the inertia scale, not |K|: K vanishes at a stability boundary
-        # (and against |K| where K is large: next to a supercritical axial rod K has a pole)
-        scale = max(np.trace(self.system.mass_properties.inertia), np.abs(K).max())
-        if np.abs(K.imag).max() > 1e-9 * scale:
-            raise NumericalError(f"A(0) is not real: imaginary part {np.abs(K.imag).max():.3g} kg m^2")
-        K = K.real
+        # symmetry checked against the inertia scale, not |K| (K vanishes at a stability
+        # boundary), and against the rotational entries of A(0) / W (large near a pole)
+        scale = max(np.trace(self.system.mass_properties.inertia), np.abs(A0[np.ix_(rot, rot)]).max() / self.W)
         asym = abs(K[0, 1] - K[1, 0])
         if asym > 1e-9 * scale:
             raise NumericalError(f"margin matrix not symmetric (|K12 - K21| = {asym:.3g} kg m^2)")

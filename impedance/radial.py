@@ -129,9 +129,9 @@ class RadialRodSolver:
 
         n is accepted when the mass-weighted integrals with n and 2n
         coefficients agree to :data:`TAIL_TOLERANCE` at s/W = 0 and at
-        s/W = pmax exp(j pi/4): off the imaginary axis, where no pole of the
-        undamped rod amplifies round-off, and at the largest modulus, which
-        sets the resolution. Results are remembered per plane.
+        s/W = pmax exp(j (pi/2 - 0.1)): just off the imaginary axis, where no
+        pole amplifies round-off, and at the largest modulus, which sets the
+        resolution. Results are remembered per plane.
         """
         key = (shift,)
         for pm, n in self._verified.get(key, ()):
@@ -146,7 +146,10 @@ class RadialRodSolver:
             n = min(known)
             self._verified.setdefault(key, []).append((pmax, n))
             return n
-        test = np.array([0.0, pmax * np.exp(0.25j * np.pi)]) if pmax > 0 else np.zeros(1)
+        # test point 0.1 rad to the right of the imaginary axis: off the (undamped and damped)
+        # poles, but not so far that the cable-like solutions grow like exp(|s|/W / sqrt(T))
+        # (at 45 degrees they did, and round-off then hid the resolution)
+        test = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))]) if pmax > 0 else np.zeros(1)
         n = self._n_guess
         a, g = self._solve_n(n, test, shift)
         prev = np.inf

@@ -24,11 +24,11 @@ Algorithm:
 2. Damped system: every undamped root is continued in the damping scale
    0 -> 1 by secant iterations on D in the complex plane (a secant step
    approximates Newton's on log D, which is repelled by poles).
-3. The nutation mode is the root whose mode shape is the hub's transverse
-   rotation: the largest participation (:meth:`RootFinder.participation`),
-   among the bracketed roots and the root continued from the rigid-body
-   nutation of the rigid composite as the rods' elastic parts are switched on
-   (scale 0 -> 1, poles fixed).
+3. The nutation mode is the root continued from the rigid-body nutation of
+   the rigid composite as the rods' elastic parts are switched on (scale
+   0 -> 1, poles fixed; steps that jump or land on a mode without transverse
+   hub rotation are refused and halved); if that fails, the root with the
+   largest hub participation (:meth:`RootFinder.participation`).
 """
 
 from __future__ import annotations
@@ -141,31 +141,73 @@ def decoupled_frequencies(system, count: int = 3) -> list:
 # -- characteristic function ------------------------------------------------------------
 
 class CharacteristicFunction:
-    """D(s) = det A_act(s) / (s^2 (s^2 + W^2)^f), vectorised over s."""
+    """D(s) = det A_act(s) / (s^2 (s^2 + W^2)^f), vectorised over s.
 
-    def __init__(self, model: ImpedanceModel, elastic_scale: float = 1.0):
+    With ``block`` (indices into the six dofs, a block of A that decouples
+    from the rest, see :func:`decoupled_blocks`) the determinant of that block
+    only, with the structural factors that belong to it: 1/s for each of
+    Omega3~ and c3 it contains, 1/(s^2 + W^2) if it contains c1 (free
+    translation).
+    """
+
+    def __init__(self, model: ImpedanceModel, elastic_scale: float = 1.0, block=None):
         self.model = model
         self.elastic_scale = elastic_scale
         self.W = model.W
         self.free = model.system.translation == "free"
-        self.n = len(model.dofs)
+        dofs = list(model.dofs)
+        self.block = tuple(dofs if block is None else block)
+        self._pos = [dofs.index(d) for d in self.block]
+        self.n = len(self.block)
+        self.divided = [i for i, d in enumerate(self.block) if d in (2, 5)]
+        self.drift = self.free and 3 in self.block
         # characteristic scale so that D is O(1)-ish: products of inertia-like entries
         J = model.system.mass_properties.inertia
         M = model.system.mass_properties.mass
-        self._scale = (np.trace(J) / 3 * self.W) ** 3 * ((M * self.W) ** 3 if self.free else 1.0)
+        self._scale = float(np.prod([np.trace(J) / 3 * self.W if d < 3 else M * self.W for d in self.block]))
 
     def __call__(self, s):
         s = np.asarray(s, dtype=complex)
         A = self.model.active(s, self.elastic_scale)
+        idx = np.array(self._pos)
+        A = A[..., idx[:, None], idx[None, :]]
         # divide the Omega3~ and c3 columns by s (exact structural zeros at s = 0)
-        cols = [2, 5] if self.free else [2]
-        A = A.copy()
-        for c in cols:
+        for c in self.divided:
             A[..., :, c] /= np.where(s == 0, 1e-300, s)[..., None]
-        d = np.linalg.det(A) / self._scale * self.W ** len(cols)
-        if self.free:
+        d = np.linalg.det(A) / self._scale * self.W ** len(self.divided)
+        if self.drift:
             d = d / ((s * s + self.W ** 2) / self.W ** 2)
         return d
+
+
+def decoupled_blocks(model: ImpedanceModel) -> list:
+    """Blocks of the active dofs that A(s) never couples (Kulla's decoupling statements).
+
+    Connected components of the pattern of A at a generic complex s (entries
+    below 1e-12 of the largest count as zero): e.g. (Omega3~, c3) for two
+    opposite equal radial rods. Their determinants are scanned separately, so
+    that roots of decoupled subsystems that cross do not hide each other.
+    """
+    W = model.W
+    A = np.abs(model.active(np.array([W * (0.37 + 0.91j), W * (0.11 + 2.3j)]))).max(axis=0)
+    dofs = list(model.dofs)
+    link = (A + A.T) > 1e-12 * A.max()
+    parent = list(range(len(dofs)))
+
+    def root(i):
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]
+            i = parent[i]
+        return i
+
+    for i in range(len(dofs)):
+        for j in range(len(dofs)):
+            if link[i, j]:
+                parent[root(i)] = root(j)
+    groups = {}
+    for i, d in enumerate(dofs):
+        groups.setdefault(root(i), []).append(d)
+    return sorted((tuple(g) for g in groups.values()), key=lambda g: g[0])
 
 
 def _phase(n_dof: int, n_divided: int) -> complex:
@@ -173,7 +215,7 @@ def _phase(n_dof: int, n_divided: int) -> complex:
     return (-1j) ** (n_dof - n_divided)
 
 
-def _band_grid(poles, wmax, n=200):
+def _band_grid(poles, wmax, n=600):
     """Grid on (0, wmax], refined geometrically on both sides of every pole."""
     g = [np.linspace(wmax * 1e-4, wmax, n)]
     for p in np.unique(np.round(poles, 12)):
@@ -190,17 +232,25 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60):
 
     Returns (s, converged) (arrays, or scalars for scalar input). A secant step
     approximates Newton's step on log f, which moves away from poles of f.
+    Steps are limited to half the distance of the start from the origin
+    (plus |s1 - s0|), so that a bad start cannot send an iterate to
+    frequencies far outside the band.
     """
     scalar = np.ndim(s0) == 0
     s0 = np.atleast_1d(np.asarray(s0, dtype=complex)).copy()
     s1 = np.atleast_1d(np.asarray(s1, dtype=complex)).copy()
     f0, f1 = f(s0), f(s1)
+    start = s1.copy()
     done = np.zeros(s0.shape, bool)
     for _ in range(maxit):
         act = ~done & (f1 != f0) & np.isfinite(f1)
         if not act.any():
             break
-        s2 = s1[act] - f1[act] * (s1[act] - s0[act]) / (f1[act] - f0[act])
+        step = -f1[act] * (s1[act] - s0[act]) / (f1[act] - f0[act])
+        limit = 0.5 * np.abs(start[act]) + np.abs(s1[act] - s0[act])
+        big = np.abs(step) > limit
+        step[big] *= limit[big] / np.abs(step[big])
+        s2 = s1[act] + step
         s0[act], f0[act] = s1[act], f1[act]
         s1[act], f1[act] = s2, f(s2)
         conv = np.abs(s1 - s0) <= tol * np.maximum(np.abs(s1), 1e-300)
@@ -245,6 +295,31 @@ def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
     return b
 
 
+def _transverse_share(v, model) -> float:
+    """Share of (Omega1, Omega2) in the kinetic metric diag(I1, I2, I3, M, M, M) of a hub vector."""
+    mp = model.system.mass_properties
+    G = np.array([mp.inertia[0, 0], mp.inertia[1, 1], mp.inertia[2, 2]] + [mp.mass] * 3)[list(model.dofs)]
+    metric = G * np.abs(v) ** 2
+    return float((metric[0] + metric[1]) / metric.sum())
+
+
+def hub_null_vector(s, model):
+    """Null vector of A(s) on the active dofs, and its transverse-rotation share.
+
+    Where two roots of decoupled subsystems (e.g. the nutation and an Omega3~
+    mode of a symmetric craft) nearly coincide, the near-null space has two
+    dimensions and a plain SVD mixes them: the near-null singular vector with
+    the largest (Omega1, Omega2) share is taken.
+    """
+    _, sv, vh = np.linalg.svd(model.active(s))
+    cands = [vh[-1].conj()]
+    if len(sv) > 1 and sv[-2] <= 1e-7 * sv[0]:
+        cands.append(vh[-2].conj())
+    shares = [_transverse_share(v, model) for v in cands]
+    i = int(np.argmax(shares))
+    return cands[i], shares[i]
+
+
 def nutation_direction(s, model) -> str:
     """Prograde/retrograde from the hub's null vector at the root s (sign of Im(Omega1 conj Omega2)).
 
@@ -252,9 +327,19 @@ def nutation_direction(s, model) -> str:
     """
     if abs(s.imag) <= 1e-9 * abs(s):
         return "divergent"
-    _, _, vh = np.linalg.svd(model.active(s))
-    v = vh[-1].conj()
+    v, _ = hub_null_vector(s, model)
     return "prograde" if (v[0] * np.conj(v[1])).imag > 0 else "retrograde"
+
+
+class _Scaled:
+    """An ImpedanceModel view with the rods' elastic parts scaled (for null vectors)."""
+
+    def __init__(self, model, scale):
+        self.model, self.scale = model, scale
+        self.system, self.dofs = model.system, model.dofs
+
+    def active(self, s):
+        return self.model.active(s, self.scale)
 
 
 class RootFinder:
@@ -265,6 +350,8 @@ class RootFinder:
         self.W = system.spin_rate
         self.undamped = ImpedanceModel(system, damping_scale=0.0)
         self.damped_any = any(r.damping > 0 for r in system.rods)
+        self.blocks = decoupled_blocks(self.undamped)
+        self.root_blocks = []
         self.decoupled = decoupled_frequencies(system)
         self.poles = sorted(f for d in self.decoupled for f in d["frequencies"])
         self._damped_poles = None
@@ -290,14 +377,24 @@ class RootFinder:
     def _real_function(self, D, omega, on_axis=True):
         poles = np.array(self.poles)
         s = 1j * omega if on_axis else omega + 0j
-        v = D(s) * (_phase(D.n, 2 if D.free else 1) if on_axis else 1.0)
+        v = D(s) * (_phase(D.n, len(D.divided)) if on_axis else 1.0)
         w2 = -(s * s).real
         fac = np.prod((poles[None, :] ** 2 - np.atleast_1d(w2)[:, None]) / poles[None, :] ** 2, axis=1) \
             if len(poles) else 1.0
         return (v * fac).real, v
 
     def undamped_roots(self):
-        D = CharacteristicFunction(self.undamped)
+        """Roots of the undamped system (list of complex); ``self.root_blocks`` their blocks."""
+        out, blocks = [], []
+        for block in self.blocks:
+            roots = self._undamped_block_roots(CharacteristicFunction(self.undamped, block=block))
+            out += roots
+            blocks += [block] * len(roots)
+        order = np.argsort([abs(r) for r in out], kind="stable")
+        self.root_blocks = [blocks[i] for i in order]
+        return [out[i] for i in order]
+
+    def _undamped_block_roots(self, D):
         out = []
         for on_axis in (True, False):
             grid = _band_grid(self.poles if on_axis else [], self.max_frequency)
@@ -322,8 +419,8 @@ class RootFinder:
             a = np.abs(f)
             mins = np.nonzero((a[1:-1] < a[:-2]) & (a[1:-1] < a[2:]) & (f[:-2] * f[2:] > 0))[0] + 1
             for i in mins:
-                res = scipy.optimize.minimize_scalar(lambda w: abs(real_f(w)[0]), bracket=(grid[i - 1], grid[i], grid[i + 1]),
-                                                     method="brent", options={"xtol": 1e-14})
+                res = scipy.optimize.minimize_scalar(lambda w: abs(real_f(w)[0]), bounds=(grid[i - 1], grid[i + 1]),
+                                                     method="bounded", options={"xatol": 1e-14 * grid[i]})
                 x = float(res.x)
                 if grid[i - 1] < x < grid[i + 1] and abs(real_f(x)[0]) <= 1e-9 * min(a[i - 1], a[i + 1]):
                     touching.append(x)
@@ -371,14 +468,14 @@ class RootFinder:
         b = abs(D(np.array([1j * (wp + side * d2)]))[0])
         return max(1, int(round(np.log10(a / b))))
 
-    def _near_pole(self, r):
+    def _near_pole(self, r, block=None):
         """Continue an undamped root lying close to a pole: the pole is factored out of D."""
         pairs = self.damped_poles()
         wp, sp = min(pairs, key=lambda q: abs(1j * q[0] - r))
-        undampedD = CharacteristicFunction(self.undamped)
+        undampedD = CharacteristicFunction(self.undamped, block=block)
         side = -1.0 if r.imag > wp else 1.0
         k = self._pole_order(undampedD, wp, side)
-        full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0))
+        full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0), block=block)
         scale = self.W
 
         def Dp(x):
@@ -390,63 +487,100 @@ class RootFinder:
             return s, True
         return s, False
 
-    def continue_in_damping(self, s_undamped, steps=8):
+    def continue_in_damping(self, s_undamped, blocks=None, steps=8):
         """Follow undamped roots (array) to the configured damping; returns (s, converged).
 
-        One secant solve at full damping first (light damping moves roots
-        little), accepted where it converges within a tenth of |s| of the
-        start; the others are stepped up in damping in ``steps`` increments.
+        ``blocks``: the decoupled block of each root (the damping keeps the
+        symmetry, so each root is followed on its block's determinant). One
+        secant solve at full damping first (light damping moves roots
+        little), accepted where it moves less than a quarter of the distance
+        to the nearest other root or pole; the others are stepped up in
+        damping. Roots within 2% of a pole are continued with the (damped)
+        pole factored out.
         """
         s0 = np.atleast_1d(np.asarray(s_undamped, dtype=complex))
+        if blocks is None:
+            blocks = [None] * s0.size
         if not self.damped_any or not s0.size:
             return s0, np.ones(s0.shape, bool)
-        # roots within 2% of a pole are weakly coupled rod modes: the damped pole moves
-        # them; continue those with the pole factored out
+        out, okk = np.empty_like(s0), np.zeros(s0.shape, bool)
+        for block in set(blocks):
+            sel = np.array([b == block for b in blocks])
+            out[sel], okk[sel] = self._continue_block(s0[sel], s0, block, steps)
+        return out, okk
+
+    def _continue_block(self, s0, all_roots, block, steps):
         poles = np.asarray(self.poles, dtype=float)
         if poles.size:
             dpole = np.min(np.abs(s0[:, None] - 1j * poles[None, :]), axis=1)
             near = (dpole < 0.02 * np.abs(s0)) & (np.abs(s0.real) == 0)
         else:
             near = np.zeros(s0.shape, bool)
-        if near.any():
-            s_far, ok_far = self.continue_in_damping(s0[~near], steps) if (~near).any() else (s0[:0], near[:0])
-            out, ok = np.empty_like(s0), np.empty(s0.shape, bool)
-            out[~near], ok[~near] = s_far, ok_far
-            for i in np.nonzero(near)[0]:
-                out[i], ok[i] = self._near_pole(s0[i])
+        out, ok = np.empty_like(s0), np.zeros(s0.shape, bool)
+        for i in np.nonzero(near)[0]:
+            out[i], ok[i] = self._near_pole(s0[i], block)
+        far = ~near
+        if not far.any():
             return out, ok
+        t0 = s0[far]
         # a root may move by at most a quarter of its distance to the nearest other root
         # (undamped roots and poles) in one solve, or it may have jumped to a neighbour
-        others = np.concatenate([s0, 1j * np.asarray(self.poles, dtype=float)])
-        sep = np.array([np.min(np.abs(others[np.abs(others - x) > 0] - x), initial=abs(x)) for x in s0])
+        others = np.concatenate([all_roots, 1j * poles])
+        sep = np.array([np.min(np.abs(others[np.abs(others - x) > 0] - x), initial=abs(x)) for x in t0])
         sep = np.maximum(sep, 1e-6 * self.W)
-        full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0))
-        s, ok = _secant(full, s0, s0 * (1 + 1e-6) + 1e-9 * self.W)
-        good = ok & (np.abs(s - s0) <= 0.25 * sep)
+        full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0), block=block)
+        t, tok = _secant(full, t0, t0 * (1 + 1e-6) + 1e-9 * self.W)
+        good = tok & (np.abs(t - t0) <= 0.25 * sep)
         n_steps = steps
         while not good.all():
-            t, okt = s0[~good], np.ones((~good).sum(), bool)
-            moved_ok = np.ones(t.shape, bool)
+            u = t0[~good]
+            moved_ok = np.ones(u.shape, bool)
             for alpha in np.linspace(0, 1, n_steps + 1)[1:]:
-                D = full if alpha == 1 else CharacteristicFunction(ImpedanceModel(self.system, damping_scale=alpha))
-                t1, okt = _secant(D, t, t * (1 + 1e-6) + 1e-9 * self.W)
-                moved_ok &= np.abs(t1 - t) <= 0.25 * sep[~good]
-                t = t1
-            s[~good], ok[~good] = t, okt
+                D = full if alpha == 1 else CharacteristicFunction(
+                    ImpedanceModel(self.system, damping_scale=alpha), block=block)
+                u1, uok = _secant(D, u, u * (1 + 1e-6) + 1e-9 * self.W)
+                moved_ok &= np.abs(u1 - u) <= 0.25 * sep[~good]
+                u = u1
+            t[~good], tok[~good] = u, uok
             if moved_ok.all() or n_steps >= 256:
                 break
             n_steps *= 4
-        return s, ok
+        out[far], ok[far] = t, tok
+        return out, ok
 
     def nutation_root(self, steps=16):
-        """Continue the rigid-body nutation root in the elastic scale 0 -> 1 (undamped)."""
+        """Continue the rigid-body nutation root in the elastic scale 0 -> 1 (undamped).
+
+        The rods' elastic parts are switched on gradually (poles stay fixed).
+        A step is accepted when the secant solve converges, the root moves by
+        less than 30% of its modulus and the mode stays a transverse rotation
+        of the hub (share >= 5%: not a spin-rate, axial or translation mode of
+        a decoupled subsystem crossing its path); otherwise the step is halved.
+        """
         s = self.rigid_nutation_frequency()
         if abs(s) < 1e-12 * self.W:
             s = 1e-6j * self.W
-        for g in np.linspace(0, 1, steps + 1)[1:]:
-            D = CharacteristicFunction(self.undamped, elastic_scale=g)
-            s, ok = _secant(D, s, s * (1 + 1e-6) + 1e-9j * self.W)
-            if not ok:
+        g, dg = 0.0, 1.0 / steps
+        g_prev, s_prev = None, None
+        jumped = False
+        while g < 1.0:
+            g1 = min(1.0, g + dg)
+            # linear predictor: carries the root across a crossing with a root of a
+            # decoupled subsystem (there the secant alone may take either branch)
+            guess = s if g_prev is None else s + (s - s_prev) * (g1 - g) / (g - g_prev)
+            D = CharacteristicFunction(self.undamped, elastic_scale=g1)
+            s1, ok = _secant(D, guess, guess * (1 + 1e-6) + 1e-9j * self.W)
+            if ok and abs(s1 - guess) <= 0.3 * max(abs(s), 1e-3 * self.W):
+                ok = hub_null_vector(s1, _Scaled(self.undamped, g1))[1] >= 0.05
+            if ok:
+                g_prev, s_prev, g, s = g, s, g1, s1
+                dg = min(2 * dg, 0.25)
+                jumped = False
+            elif dg > 1e-4:
+                dg /= 2
+            elif not jumped:
+                dg, jumped = 0.02, True   # step over the crossing with the predictor
+            else:
                 raise NumericalError(f"nutation root lost in the continuation from the rigid body at "
                                      f"elastic scale {g:.3g} (last s = {s:.6g})")
         return s
@@ -474,23 +608,28 @@ class RootFinder:
 
     def solve(self) -> FrequencyResult:
         undamped = np.array(self.undamped_roots(), dtype=complex)
-        if not undamped.size:
-            undamped = np.array([self.nutation_root()])
-        # the nutation mode: the root whose mode is the hub's transverse rotation, i.e. the
-        # largest participation; if no root is clearly hub-dominated, the root continued from
-        # the rigid-body nutation decides
-        scores = self.participation(undamped, self.undamped)
-        i_nut = int(np.argmax(scores))
-        if scores[i_nut] < 0.3:
+        # the nutation mode: the root continued from the rigid-body nutation as the rods'
+        # elastic parts are switched on; if that continuation fails, the root with the
+        # largest hub transverse-rotation participation
+        try:
             cont = self.nutation_root()
             cont = complex(abs(cont.real), abs(cont.imag))
-            dist = np.abs(undamped - cont)
-            if dist.min() <= 1e-8 * max(abs(cont), 1e-9 * self.W):
+        except NumericalError:
+            cont = None
+        if cont is not None:
+            dist = np.abs(undamped - cont) if undamped.size else np.array([np.inf])
+            if dist.min() <= 1e-7 * max(abs(cont), 1e-9 * self.W):
                 i_nut = int(np.argmin(dist))
             else:
                 undamped = np.append(undamped, cont)
+                self.root_blocks.append(next(b for b in self.blocks if 0 in b))
                 i_nut = undamped.size - 1
-        s_all, ok = self.continue_in_damping(undamped)
+        elif undamped.size:
+            i_nut = int(np.argmax(self.participation(undamped, self.undamped)))
+        else:
+            raise NumericalError(f"no root of det A below {self.max_frequency:g} rad/s and the rigid-body "
+                                 "nutation could not be continued: raise max_frequency")
+        s_all, ok = self.continue_in_damping(undamped, self.root_blocks)
         if not np.all(ok):
             bad = undamped[~ok]
             raise NumericalError(f"root continuation in damping did not converge from s = {bad[:3]}")
