@@ -263,3 +263,27 @@ def test_campbell_nutation_frequency_vanishes_at_the_critical_spin_rate():
     assert [n.direction for n in c.nutation] == ["prograde", "prograde", "retrograde", "retrograde"]
     assert c.nutation[0].growth_rate < 0 < c.nutation[3].growth_rate
     assert c.plot(critical=[wc]).axes
+
+
+def test_nutation_is_the_root_continued_from_the_rigid_body_and_retrograde_beyond_the_limit():
+    # Kulla's Model 2 craft below its critical I3 (K < 0): the rigid composite nutates
+    # prograde (I3 > I1), the flexible craft retrograde at a lower frequency; a prograde
+    # rod-axial mode with more hub motion must not be taken for the nutation
+    r = dict(length=2.0, mass_per_length=0.5, bending_stiffness=1.0)
+    system = System(1.0, Body(100.0, (40.0, 40.0, 50.0)),
+                    rods=(Rod("axial", root=0.8, direction="+3", **r), Rod("axial", root=-0.8, direction="-3", **r)))
+    assert stability(system).margin < 0
+    nut = natural_frequencies(system).nutation
+    assert nut.direction == "retrograde"
+    assert nut.frequency == pytest.approx(0.0836186797, rel=1e-8)  # modal model (16 modes) agrees
+
+
+def test_crossing_roots_of_decoupled_subsystems_are_both_found():
+    # two opposite cable-like booms: the (Omega3~, c3) subsystem decouples; at W = 3.8 rad/s
+    # its root lies 0.3% from the nutation root, inside one scan cell
+    system = set_parameter(load_system(EXAMPLES / "cable_booms.toml"), "spin_rate", 3.8)
+    res = natural_frequencies(system)
+    freqs = np.array([r.frequency for r in res.roots]) / 3.8
+    assert np.sum(np.abs(freqs - 0.35928) < 5e-4) == 1 and np.sum(np.abs(freqs - 0.36052) < 5e-4) == 1
+    assert res.nutation.frequency / 3.8 == pytest.approx(0.35928, rel=1e-4)
+    assert res.nutation.direction == "prograde"  # K > 0
