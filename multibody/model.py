@@ -176,15 +176,17 @@ class MultibodyModel:
         v = np.asarray(mbs.GetNodeOutput(node, exu.OutputVariableType.Coordinates_t))
         return q_ref + q, v
 
-    def perturb_rod_velocity(self, rod: int, velocity) -> None:
+    def perturb_rod_velocity(self, rod: int, velocity, modes: int = 0) -> None:
         """Add a bending velocity field to rod ``rod`` (before integration).
 
-        The added node velocities have the shape of the rod's static deflection
-        under a tip load, ``x^2 (3 l - x) / (2 l^3)`` (arc length x from the
-        root), scaled so that the tip gets ``velocity`` (m/s, body axes,
-        shape (3,); its component along the rod is ignored). Used to excite the
-        rod's own bending modes, e.g. to measure its frequencies on a
-        driven hub.
+        ``modes = 0``: the node velocities get the shape of the rod's static
+        deflection under a tip load, ``x^2 (3 l - x) / (2 l^3)`` (arc length x
+        from the root), scaled so that the tip gets ``velocity`` (m/s, body
+        axes, shape (3,); its component along the rod is ignored).
+        ``modes = n``: the sum of the first n clamped-free (non-rotating)
+        cantilever mode shapes, each normalised to a unit tip value, scaled by
+        ``velocity / n``, so that every mode up to n is excited with a
+        comparable amplitude. Used to measure the rod's own frequencies.
         """
         rm = self.rods[rod]
         fr = self.system.rod_frames[rod]
@@ -193,13 +195,43 @@ class MultibodyModel:
         dv = dv - (dv @ e) * e
         l = fr.rod.length
         for node, x in zip(rm.nodes, rm.arc):
-            shape = x ** 2 * (3 * l - x) / (2 * l ** 3)
-            dshape = (6 * l * x - 3 * x ** 2) / (2 * l ** 3)
+            if modes <= 0:
+                shape = x ** 2 * (3 * l - x) / (2 * l ** 3)
+                dshape = (6 * l * x - 3 * x ** 2) / (2 * l ** 3)
+            else:
+                shape, dshape = cantilever_modes_sum(x / l, modes)
+                dshape /= l
             v0 = np.asarray(self.mbs.GetNodeParameter(node, "initialVelocities"), dtype=float)
             v0[:3] += shape * dv
             v0[3:] += dshape * dv
             self.mbs.SetNodeParameter(node, "initialVelocities", list(v0))
         self.mbs.Assemble()
+
+
+#: Roots of cos(b) cosh(b) = -1 (clamped-free beam).
+CANTILEVER_ROOTS = (1.8751040687119611, 4.6940911329741746, 7.8547574382376126, 10.995540734875467,
+                    14.137168391046470, 17.278759532088237)
+
+
+def cantilever_modes_sum(xi, n: int):
+    """Sum of the first n clamped-free mode shapes (unit tip value each) and its xi-derivative.
+
+    ``phi_k(xi) = cosh(b xi) - cos(b xi) - s_k (sinh(b xi) - sin(b xi))``,
+    ``s_k = (cosh b + cos b) / (sinh b + sin b)``, divided by ``phi_k(1)``;
+    returns the mean of the n shapes and of their derivatives.
+    """
+    n = max(1, min(int(n), len(CANTILEVER_ROOTS)))
+    val = der = 0.0
+    for b in CANTILEVER_ROOTS[:n]:
+        sk = (math.cosh(b) + math.cos(b)) / (math.sinh(b) + math.sin(b))
+
+        def phi(z):
+            return math.cosh(b * z) - math.cos(b * z) - sk * (math.sinh(b * z) - math.sin(b * z))
+
+        tip = phi(1.0)
+        val += phi(xi) / tip
+        der += b * (math.sinh(b * xi) + math.sin(b * xi) - sk * (math.cosh(b * xi) - math.cos(b * xi))) / tip
+    return val / n, der / n
 
 
 # ---------------------------------------------------------------------------

@@ -607,10 +607,11 @@ def rod_frequencies(system: System, rod: int = 0, elements: int = 8, step: float
     The hub is made effectively rigidly driven (:func:`build_model` with
     ``driven=True``: constant spin about the inertially fixed axis 3 through
     the composite centre of mass), the rod starts in its centrifugal
-    equilibrium with a small bending velocity in both planes (static
-    tip-load shape, tip speed ``amplitude`` times rod length times spin
-    rate... or times the rod's own frequency scale when the spin is slow),
-    and the tip deflection in hub axes is fitted by the matrix pencil.
+    equilibrium with a small bending velocity in both planes (the mean of the
+    first ``count`` cantilever mode shapes, tip speed ``amplitude`` times the
+    rod length times the larger of the spin rate and the rod's frequency
+    scale sqrt(EI / (mu l^4))), and the tip deflection in hub axes is fitted
+    by the matrix pencil.
 
     Parameters
     ----------
@@ -653,12 +654,15 @@ def rod_frequencies(system: System, rod: int = 0, elements: int = 8, step: float
     if step is None:
         step = 2 * math.pi / (40 * wn)
     if duration is None:
-        duration = 6 * 2 * math.pi / w1
+        # eight periods of the slowest mode, the first in-plane one (for a
+        # radial rod about sqrt(w1^2 - W^2), Southwell)
+        w_in = math.sqrt(max(w1 ** 2 - system.spin_rate ** 2, 0.1 * w1 ** 2)) if r_.kind == RADIAL else w1
+        duration = 8 * 2 * math.pi / w_in
     model = build_model(system, elements, 0.0, driven=True)
     e = fr.direction
     n_out = np.array([0.0, 0.0, 1.0]) if r_.kind == RADIAL else np.array([1.0, 0.0, 0.0])
     n_in = np.cross(n_out, e) if r_.kind == RADIAL else np.array([0.0, 1.0, 0.0])
-    model.perturb_rod_velocity(rod, amplitude * r_.length * w_scale * (n_out + n_in))
+    model.perturb_rod_velocity(rod, amplitude * r_.length * w_scale * (n_out + n_in), modes=count)
     mbs = model.mbs
     tip = mbs.AddSensor(SensorNode(nodeNumber=model.rods[rod].nodes[-1], storeInternal=True, writeToFile=False,
                                    outputVariableType=exu.OutputVariableType.Position))
@@ -680,12 +684,13 @@ def rod_frequencies(system: System, rod: int = 0, elements: int = 8, step: float
     out = {}
     for name, n in (("out_of_plane", n_out), ("in_plane", n_in)):
         t, y, _ = _decimate(run.time, (local @ n).astype(complex), q)
-        y = y - y.mean()
         s_all = _matrix_pencil(y, dt * q)
         amps, _ = _amplitudes(t - t[0], y, s_all)
         rms = _rms_of_terms(t - t[0], s_all, amps)
-        # lightly damped oscillations only (the integrator damps spurious content strongly)
-        keep = (s_all.imag > 1e-6 * w_scale) & (rms > floor * rms.max()) & (np.abs(s_all.real) < 0.02 * s_all.imag)
+        # lightly damped oscillations only: the rod's Kelvin-Voigt damping ratio is
+        # tau omega / 2; the integrator damps resolved modes far less than 0.5 %
+        zeta = 0.005 + r_.damping * s_all.imag
+        keep = (s_all.imag > 1e-6 * w_scale) & (rms > floor * rms.max()) & (np.abs(s_all.real) < zeta * s_all.imag)
         freqs = sorted(float(v) for v in s_all.imag[keep])
         if not freqs:
             raise NumericalError(f"rod_frequencies: no {name.replace('_', '-')} mode found: elements={elements}, "
