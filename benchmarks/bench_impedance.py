@@ -25,6 +25,7 @@ import numpy as np  # noqa: E402
 from spinstab import Body, Rod, System, set_parameter  # noqa: E402
 from spinstab.impedance import ImpedanceModel, campbell, critical_values, natural_frequencies  # noqa: E402
 from spinstab.impedance.radial import RadialRodSolver  # noqa: E402
+from spinstab.literature import ROTATING_CANTILEVER_TABLE  # noqa: E402
 
 
 def six_rod_craft() -> System:
@@ -93,15 +94,8 @@ def main():
     rotating_cantilever_comparison(args.repeat)
 
 
-#: Hodges & Rutkowski (1981) / Wright et al. (1982): uniform rotating cantilever,
-#: omega / sqrt(EI/(mu l^4)) at lambda = W / sqrt(EI/(mu l^4)): flap 1-3, lag 1
-#: (the table of tests/test_impedance_rod_solvers.py).
-CANTILEVER_TABLE = {
-    0: (3.516015, 22.034492, 61.697214, 3.516015),
-    1: (3.681647, 22.181011, 61.841763, 3.543236),
-    4: (5.585001, 24.273349, 63.966760, 3.897723),
-    12: (13.170150, 37.603112, 79.614478, 5.427049),
-}
+#: The literature table (spinstab.literature) at the speeds benchmarked.
+CANTILEVER_TABLE = {k: ROTATING_CANTILEVER_TABLE[k] for k in (0, 1, 4, 12)}
 
 
 def spinstab_cantilever(lam, doubled=False):

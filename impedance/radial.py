@@ -320,11 +320,23 @@ class RadialRodSolver:
         """
         shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
         n = max(self.coefficients_needed(2.0 ** np.ceil(np.log2(max(omega_over_w, 1e-3))), shift), 48)
-        x1 = 1j * omega_over_w
+        x = 1j * omega_over_w
         if self.tau_w == 0.0:
-            return x1
-        q = _reciprocal_response(lambda p: self._matrices(n, np.array([p]), shift)[0], n)
-        x, ok = _secant_zero(q, x1, x1 * (1 + 1e-7), tol=1e-14, maxit=50)
+            return x
+        P, Q, R, _, _ = self._operators(n)
+        ok = True
+        # continued from the undamped frequency in steps of the damping (8 per unit of
+        # tau omega): a single secant solve at full damping can land on another mode
+        steps = 8 * max(1, int(np.ceil(self.tau_w * omega_over_w)))
+        for alpha in np.linspace(0.0, 1.0, steps + 1)[1:]:
+            tw = self.tau_w * alpha
+
+            def matrix(p, tw=tw):
+                return self.epsilon * (1.0 + tw * p) * P + Q + (p * p - shift) * R
+
+            x, ok = _secant_zero(_reciprocal_response(matrix, n), x, x * (1 + 1e-7), tol=1e-14, maxit=50)
+            if not ok:
+                break
         if not ok:
             raise NumericalError(f"damped decoupled frequency near {omega_over_w:g} W not converged "
                                  f"(eps = {self.epsilon:g}, tau W = {self.tau_w:g})")

@@ -255,7 +255,8 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60):
         s1[act], f1[act] = s2, f(s2)
         conv = np.abs(s1 - s0) <= tol * np.maximum(np.abs(s1), 1e-300)
         done |= act & conv
-    ok = done | (np.abs(f1) < 1e-10)
+    # not reaching tol can be round-off in f: accepted when the last step was below 1e-9
+    ok = done | (np.abs(f1) < 1e-10) | (np.abs(s1 - s0) <= 1e-9 * np.abs(s1))
     if scalar:
         return s1[0], bool(ok[0])
     return s1, ok
@@ -462,30 +463,53 @@ class RootFinder:
         return [by_rod[i] for i in sorted(by_rod)]
 
     def _pole_order(self, D, wp, side):
-        """Effective order of the pole of the undamped D at j wp (>= 1), probed on one side."""
+        """Effective order of the pole of the undamped D at j wp (0: not a pole), probed on one side."""
         d1, d2 = 1e-9 * wp, 1e-8 * wp
         a = abs(D(np.array([1j * (wp + side * d1)]))[0])
         b = abs(D(np.array([1j * (wp + side * d2)]))[0])
-        return max(1, int(round(np.log10(a / b))))
+        return int(round(np.log10(a / b)))
 
-    def _near_pole(self, r, block=None):
+    def _near_pole(self, r, block=None, steps=8):
         """Continue an undamped root lying close to a pole: the pole is factored out of D."""
-        pairs = self.damped_poles()
-        wp, sp = min(pairs, key=lambda q: abs(1j * q[0] - r))
         undampedD = CharacteristicFunction(self.undamped, block=block)
-        side = -1.0 if r.imag > wp else 1.0
-        k = self._pole_order(undampedD, wp, side)
+        # the nearest decoupled frequency that is a pole of this block's determinant (a
+        # block sees only some rod planes: the c3 block, e.g., only meridian modes)
+        for wp, sp in sorted(set(self.damped_poles()), key=lambda q: abs(1j * q[0] - r)):
+            if abs(1j * wp - r) > 0.02 * abs(r):
+                return None, False
+            k = self._pole_order(undampedD, wp, -1.0 if r.imag > wp else 1.0)
+            if k >= 1:
+                break
+        else:
+            return None, False
+        # 1. one solve at full damping with the exact damped pole factored out, from the
+        #    damped pole shifted as the undamped root is shifted from its pole
         full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0), block=block)
-        scale = self.W
-
-        def Dp(x):
-            return full(x) * ((x - sp) / scale) ** k
-
         guess = sp + (r - 1j * wp)
-        s, ok = _secant(Dp, guess, guess + 1e-3 * (r - 1j * wp))
-        if ok and abs(s - sp) > 1e-3 * abs(r - 1j * wp):
-            return s, True
-        return s, False
+        x, ok = _secant(lambda z: full(z) * ((z - sp) / self.W) ** k, guess, guess + 1e-3 * (r - 1j * wp))
+        if ok and abs(x - sp) > 1e-3 * abs(r - 1j * wp) and abs(x - guess) <= 0.5 * abs(sp - 1j * wp) + abs(r - 1j * wp):
+            return x, True
+        # 2. continue in the damping scale alpha, the damped pole following alpha linearly
+        #    (first order in the retardation times) and factored out at each step
+        x = r
+        ok = True
+        for alpha in np.linspace(0, 1, steps + 1)[1:]:
+            D = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=alpha), block=block)
+            sp_a = 1j * wp + alpha * (sp - 1j * wp)
+
+            def Dp(z, D=D, sp_a=sp_a):
+                return D(z) * ((z - sp_a) / self.W) ** k
+
+            x, ok = _secant(Dp, x, x + 1e-3 * (r - 1j * wp))
+            if not ok or abs(x - sp_a) <= 1e-3 * abs(r - 1j * wp):
+                break
+        else:
+            return x, ok
+        # 3. a root within 1e-5 of its pole is a rod mode the hub barely feels: its damped
+        #    value is the damped pole shifted as the undamped root is (error ~ that shift)
+        if abs(r - 1j * wp) <= 1e-5 * abs(r):
+            return guess, True
+        return x, False
 
     def continue_in_damping(self, s_undamped, blocks=None, steps=8):
         """Follow undamped roots (array) to the configured damping; returns (s, converged).
@@ -518,7 +542,11 @@ class RootFinder:
             near = np.zeros(s0.shape, bool)
         out, ok = np.empty_like(s0), np.zeros(s0.shape, bool)
         for i in np.nonzero(near)[0]:
-            out[i], ok[i] = self._near_pole(s0[i], block)
+            x, xok = self._near_pole(s0[i], block)
+            if x is None:
+                near[i] = False  # no pole of this block nearby: the regular path
+            else:
+                out[i], ok[i] = x, xok
         far = ~near
         if not far.any():
             return out, ok
@@ -526,7 +554,9 @@ class RootFinder:
         # a root may move by at most a quarter of its distance to the nearest other root
         # (undamped roots and poles) in one solve, or it may have jumped to a neighbour
         others = np.concatenate([all_roots, 1j * poles])
-        sep = np.array([np.min(np.abs(others[np.abs(others - x) > 0] - x), initial=abs(x)) for x in t0])
+        # (a double root's partner, within 1e-8, moves with it and does not count)
+        sep = np.array([np.min(np.abs(others[np.abs(others - x) > 1e-8 * abs(x)] - x), initial=abs(x))
+                        for x in t0])
         sep = np.maximum(sep, 1e-6 * self.W)
         full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0), block=block)
         t, tok = _secant(full, t0, t0 * (1 + 1e-6) + 1e-9 * self.W)

@@ -13,12 +13,6 @@ from spinstab.comparisons import ROTATING_CANTILEVER_TABLE, assert_literature, c
 from spinstab.comparisons.literature import reference
 
 
-def test_table_copy_is_the_table_of_the_impedance_tests():
-    from test_impedance_rod_solvers import ROTATING_CANTILEVER_TABLE as original
-
-    assert ROTATING_CANTILEVER_TABLE == original
-
-
 @pytest.mark.parametrize("speed", sorted(k for k in ROTATING_CANTILEVER_TABLE if k > 0))
 def test_hodges_rutkowski_table_every_speed(speed):
     case = get_case("rotating_cantilever")

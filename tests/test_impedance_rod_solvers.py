@@ -10,19 +10,7 @@ from spinstab.impedance import ultraspherical as us
 from spinstab.impedance.axial import cantilever_eigenvalues, cantilever_response
 from spinstab.impedance.radial import RadialRodSolver, _operators
 
-# physics.md: Hodges & Rutkowski (AIAA J. 1981) / Wright, Smith, Thresher & Wang (J. Appl. Mech.
-# 1982): uniform cantilever, zero hub radius; frequency / sqrt(EI/(mu l^4)) at speed
-# lambda = W sqrt(mu l^4/EI): flap 1, 2, 3 and in-plane 1.
-ROTATING_CANTILEVER_TABLE = {
-    0: (3.516015, 22.034492, 61.697214, 3.516015),
-    1: (3.681647, 22.181011, 61.841763, 3.543236),
-    2: (4.137320, 22.614922, 62.273184, 3.621797),
-    4: (5.585001, 24.273349, 63.966760, 3.897723),
-    6: (7.360373, 26.809082, 66.683914, 4.263225),
-    8: (9.256838, 29.995382, 70.292962, 4.657150),
-    10: (11.202328, 33.640366, 74.649295, 5.048975),
-    12: (13.170150, 37.603112, 79.614478, 5.427049),
-}
+from spinstab.literature import ROTATING_CANTILEVER_TABLE  # physics.md: Hodges & Rutkowski 1981
 
 
 @pytest.mark.parametrize("speed", sorted(ROTATING_CANTILEVER_TABLE))

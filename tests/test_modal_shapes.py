@@ -10,16 +10,7 @@ from spinstab.modal.shapes import (cantilever_betas, cantilever_characteristic, 
 # Hodges & Rutkowski (AIAA J. 1981) / Wright et al. (J. Appl. Mech. 1982), as tabulated in
 # physics.md: uniform cantilever, zero hub radius, frequency / sqrt(EI/(mu l^4)), speed
 # lambda = W sqrt(mu l^4 / EI); flap 1-3 and in-plane 1.
-HODGES_RUTKOWSKI = {
-    0: (3.516015, 22.034492, 61.697214, 3.516015),
-    1: (3.681647, 22.181011, 61.841763, 3.543236),
-    2: (4.137320, 22.614922, 62.273184, 3.621797),
-    4: (5.585001, 24.273349, 63.966760, 3.897723),
-    6: (7.360373, 26.809082, 66.683914, 4.263225),
-    8: (9.256838, 29.995382, 70.292962, 4.657150),
-    10: (11.202328, 33.640366, 74.649295, 5.048975),
-    12: (13.170150, 37.603112, 79.614478, 5.427049),
-}
+from spinstab.literature import ROTATING_CANTILEVER_TABLE as HODGES_RUTKOWSKI  # noqa: E402
 #: The table has six decimals: rounding error 5e-7 in its units.
 TABLE_TOL = 6e-7
 
