@@ -53,12 +53,11 @@ from __future__ import annotations
 
 import copy
 import math
-import tomllib
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 
-from ..config import system_from_dict
+from ..config import read_toml, system_from_dict
 from ..errors import ConfigError
 from ..paths import get_parameter
 from ..system import System
@@ -218,16 +217,7 @@ def load_case(path) -> Case:
         Unreadable file, invalid TOML, invalid system or ``[compare]`` table.
     """
     path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ConfigError("", "no such file", str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError("", f"cannot be read: {exc}", str(path)) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError("", f"is not valid TOML: {exc}", str(path)) from None
+    data = read_toml(path)
     return case_from_dict(data, path.stem, str(path))
 
 

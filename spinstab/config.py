@@ -125,6 +125,21 @@ def system_from_dict(data: dict, source: str | None = None) -> System:
         raise err.with_source(source) if source else err from None
 
 
+def read_toml(path) -> dict:
+    """Parse a TOML file; every failure is a :class:`ConfigError` naming the file."""
+    path = Path(path)
+    try:
+        text = path.read_bytes().decode("utf-8")
+    except FileNotFoundError:
+        raise ConfigError("", "no such file", str(path)) from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise ConfigError("", f"cannot be read: {exc}", str(path)) from None
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ConfigError("", f"is not valid TOML: {exc}", str(path)) from None
+
+
 def load_system(path) -> System:
     """Read a system description from a TOML file.
 
@@ -138,18 +153,7 @@ def load_system(path) -> System:
         If the file cannot be read, is not TOML, or describes an invalid
         system.
     """
-    path = Path(path)
-    try:
-        text = path.read_bytes().decode("utf-8")
-    except FileNotFoundError:
-        raise ConfigError("", "no such file", str(path)) from None
-    except (OSError, UnicodeDecodeError) as exc:
-        raise ConfigError("", f"cannot be read: {exc}", str(path)) from None
-    try:
-        data = tomllib.loads(text)
-    except tomllib.TOMLDecodeError as exc:
-        raise ConfigError("", f"is not valid TOML: {exc}", str(path)) from None
-    return system_from_dict(data, str(path))
+    return system_from_dict(read_toml(path), str(path))
 
 
 def _toml_value(value) -> str:
