@@ -39,43 +39,10 @@ import numpy as np
 import scipy.optimize
 
 from ..errors import NumericalError
+from ..results import Root
 from ..system import RADIAL
 from .axial import cantilever_eigenvalues, damped_axial_poles
 from .model import ImpedanceModel
-
-
-@dataclass
-class Root:
-    """One natural frequency.
-
-    Attributes
-    ----------
-    s : complex
-        Root of det A, rad/s (body frame); Im >= 0.
-    kind : {"nutation", "rod", "other"}
-    """
-
-    s: complex
-    kind: str = "rod"
-
-    @property
-    def frequency(self) -> float:
-        """Body-frame frequency Im s, rad/s."""
-        return float(self.s.imag)
-
-    @property
-    def growth_rate(self) -> float:
-        """Re s, 1/s (positive: growing)."""
-        return float(self.s.real)
-
-    @property
-    def damping_ratio(self) -> float:
-        """-Re s / |s| (dimensionless)."""
-        return float(-self.s.real / abs(self.s)) if self.s != 0 else 0.0
-
-    def to_dict(self) -> dict:
-        return {"s": [float(self.s.real), float(self.s.imag)], "frequency": self.frequency,
-                "damping_ratio": self.damping_ratio, "kind": self.kind}
 
 
 @dataclass

@@ -31,6 +31,7 @@ import numpy as np
 import scipy.linalg
 
 from ..errors import ConfigError, NumericalError
+from ..results import Root
 from ..system import RADIAL, System
 from .shapes import BASES, modal_integrals
 
@@ -194,38 +195,8 @@ class NutationResult:
                 "plain_s": [self.plain_s.real, self.plain_s.imag], "iterations": self.iterations}
 
 
-@dataclass
-class ModalRoot:
-    """One natural frequency of the N-mode model (the exact model's ``Root`` contract).
-
-    Attributes
-    ----------
-    s : complex
-        Root, rad/s, body frame, Im s >= 0.
-    kind : {"nutation", "rod", "uncoupled"}
-    """
-
-    s: complex
-    kind: str = "rod"
-
-    @property
-    def frequency(self) -> float:
-        """Im s, rad/s."""
-        return float(self.s.imag)
-
-    @property
-    def growth_rate(self) -> float:
-        """Re s, 1/s."""
-        return float(self.s.real)
-
-    @property
-    def damping_ratio(self) -> float:
-        """-Re s / |s|."""
-        return float(-self.s.real / abs(self.s)) if self.s != 0 else 0.0
-
-    def to_dict(self) -> dict:
-        return {"s": [float(self.s.real), float(self.s.imag)], "frequency": self.frequency,
-                "damping_ratio": self.damping_ratio, "kind": self.kind}
+#: One root of the N-mode model: the exact model's ``Root`` contract.
+ModalRoot = Root
 
 
 class ModalModel:
