@@ -251,7 +251,9 @@ def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
             break
         c = b[act] - fb[act] * (b[act] - a[act]) / (fb[act] - fa[act])
         lo, hi = np.minimum(a[act], b[act]), np.maximum(a[act], b[act])
-        c = np.where((c > lo) & (c < hi), c, 0.5 * (lo + hi))
+        # off-centre bisection: the scan grid is symmetric about the poles, whose exact
+        # position must never be evaluated (A is infinite there)
+        c = np.where((c > lo) & (c < hi), c, lo + 0.4472 * (hi - lo))
         fc = g(c)
         aa, bb, ffa, ffb = a[act], b[act], fa[act], fb[act]
         flip = fc * ffb < 0
@@ -345,11 +347,17 @@ class RootFinder:
     def _real_function(self, D, omega, on_axis=True):
         poles = np.array(self.poles)
         s = 1j * omega if on_axis else omega + 0j
-        v = D(s) * (_phase(D.n, len(D.divided)) if on_axis else 1.0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            v = D(s) * (_phase(D.n, len(D.divided)) if on_axis else 1.0)
         w2 = -(s * s).real
         fac = np.prod((poles[None, :] ** 2 - np.atleast_1d(w2)[:, None]) / poles[None, :] ** 2, axis=1) \
             if len(poles) else 1.0
-        return (v * fac).real, v
+        f = (v * fac).real
+        # exactly at a pole D is infinite; the pole factors make f vanish there when the pole
+        # list counts the pole more often than this block's determinant has it (such a zero is
+        # an uncoupled rod mode, dropped by the caller), and only then is a pole approached
+        f = np.where(np.isfinite(v), f, 0.0)
+        return f, v
 
     def undamped_roots(self):
         """Roots of the undamped system (list of complex); ``self.root_blocks`` their blocks."""
