@@ -4,6 +4,7 @@
 (stability, frequencies, limit, figures, convergence, simulate, compare,
 report) are registered by the model packages, each through a ``register``
 function in its ``cli`` module, so that every model owns its own commands.
+A model package that cannot be imported is an installation error, said so.
 
 Exit status: 0 success, 2 invalid input (one line on stderr naming the file,
 key and reason), 3 numerical trouble (the computation could not give a
@@ -119,8 +120,10 @@ def build_parser() -> argparse.ArgumentParser:
         try:
             module = importlib.import_module(name)
         except ModuleNotFoundError as exc:
-            if exc.name and name.startswith(exc.name):  # that model has no commands yet
-                continue
+            if exc.name and name.startswith(exc.name):
+                sys.exit(f"spinstab: cannot import {exc.name}: spinstab is not installed, or is run from "
+                         "the source tree (the model folders impedance/, modal/, multibody/, comparisons/ "
+                         "become spinstab.* only on installation): pip install . (or -e .)")
             raise
         module.register(sub)
     return parser

@@ -16,8 +16,11 @@ CASE = next(p for p in catalogue_paths() if p.stem == "model2_eq34")
 @pytest.fixture(scope="module")
 def quick_report(tmp_path_factory):
     out = tmp_path_factory.mktemp("report")
+    # run outside the checkout: from the repository root `python -m spinstab` would import the
+    # source folder spinstab/, which has no model subpackages (they are mapped on install)
     proc = subprocess.run([sys.executable, "-m", "spinstab", "report", str(CASE), "--out", str(out), "--quick",
-                           "--methods", "impedance,modal"], capture_output=True, text=True, timeout=600)
+                           "--methods", "impedance,modal"], capture_output=True, text=True, timeout=600,
+                          cwd=out)
     return out, proc
 
 
