@@ -5,10 +5,13 @@ Prints medians of repeated runs:
 1. wall time per simulated second against cable elements per rod and time
    step, for a four-boom craft (oblate hub, four flexible radial booms,
    eps = 0.0625) and, with the element count, for one boom pair;
-2. the wall time needed to get the nutation frequency of the four-boom craft
-   within 1 % and within 0.3 % of the exact model (spinstab.impedance), over a
-   ladder of settings (elements, step, record length in nutation periods);
-   the target is 0.3 % in under 2 minutes;
+2. the wall time needed to get the nutation frequency within 1 % and within
+   0.3 % of the exact model (spinstab.impedance), over a ladder of settings
+   (elements, step, record length in nutation periods), for the four-boom
+   craft and for the harder four-boom wire-boom example
+   (examples/false_stability_radial_booms.toml: eps = 2.3e-3, tip masses,
+   nutation period 219 s; one run per setting, ``--long-repeats``); the
+   target is 0.3 % in under 2 minutes;
 3. the wall time of the CI gate case (tests/test_multibody_exact.py's
    flexible-boom test: 4 elements, h = 0.02 s, 40 s simulated).
 
@@ -28,7 +31,9 @@ import math  # noqa: E402
 import statistics  # noqa: E402
 import time  # noqa: E402
 
-from spinstab import Body, Rod, System  # noqa: E402
+from pathlib import Path  # noqa: E402
+
+from spinstab import Body, Rod, System, load_system  # noqa: E402
 from spinstab.cli import table  # noqa: E402
 from spinstab.impedance import natural_frequencies  # noqa: E402
 from spinstab.multibody import build_model, integrate, simulate  # noqa: E402
@@ -61,6 +66,7 @@ def per_simulated_second(system, elements, step, duration, repeats):
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--repeats", type=int, default=3)
+    ap.add_argument("--long-repeats", type=int, default=1, help="repeats of the wire-boom ladder")
     ap.add_argument("--quick", action="store_true", help="fewer settings (smoke run)")
     args = ap.parse_args(argv)
     R = args.repeats
@@ -85,32 +91,42 @@ def main(argv=None):
         print(f"   (ratios to 4 booms, 4 elements, h = 0.02 s: "
               + ", ".join(f"{r[1]} el h={r[2]}: {float(r[3]) / (1e3 * base):.2f}" for r in rows if r[0] == 4) + ")")
 
-    print("\n2. wall time to reach 1 % and 0.3 % on the four-boom nutation frequency")
+    def ladder_table(system, ladder, repeats, title):
+        print(f"\n2. wall time to reach 1 % and 0.3 % on the nutation frequency: {title}")
+        exact = natural_frequencies(system).nutation.frequency
+        period = 2 * math.pi / exact
+        rows, best = [], {}
+        for n, h, periods in ladder:
+            wall, res = median_wall(lambda: simulate(system, duration=periods * period, elements=n, step=h),
+                                    repeats)
+            err = res.nutation.frequency / exact - 1
+            rows.append((n, f"{res.step:.4g}", periods, f"{periods * period:.1f}", f"{err:+.2e}",
+                         f"{res.nutation.frequency_uncertainty / exact:.1e}", f"{wall:.2f}"))
+            for target in (1e-2, 3e-3):
+                if abs(err) < target and (target not in best or wall < best[target][0]):
+                    best[target] = (wall, n, res.step, periods)
+        print(f"   exact nutation frequency {exact:.10g} rad/s (period {period:.3f} s); "
+              f"median of {repeats} run(s)")
+        print(table(rows, ["elements", "step [s]", "periods", "simulated [s]", "error", "rel. uncertainty",
+                           "wall [s]"]))
+        for target, label in ((1e-2, "1 %"), (3e-3, "0.3 %")):
+            if target in best:
+                w, n, h, p = best[target]
+                print(f"   {label}: {w:.2f} s wall ({n} elements, h = {h:.4g} s, {p} periods)")
+            else:
+                print(f"   {label}: not reached by the ladder")
+        return exact
+
     system = four_boom(4)
-    exact = natural_frequencies(system).nutation.frequency
-    period = 2 * math.pi / exact
     ladder = [(2, 0.04, 1.5), (2, 0.02, 1.5), (3, 0.04, 1.5), (3, 0.02, 2.0), (4, 0.04, 1.5), (4, 0.02, 2.0),
               (4, 0.02, 5.0), (8, 0.01, 5.0)]
     if args.quick:
         ladder = ladder[:2] + ladder[4:6]
-    rows, best = [], {}
-    for n, h, periods in ladder:
-        wall, res = median_wall(lambda: simulate(system, duration=periods * period, elements=n, step=h), R)
-        err = res.nutation.frequency / exact - 1
-        rows.append((n, h, periods, f"{periods * period:.1f}", f"{err:+.2e}",
-                     f"{res.nutation.frequency_uncertainty / exact:.1e}", f"{wall:.2f}"))
-        for target in (1e-2, 3e-3):
-            if abs(err) < target and (target not in best or wall < best[target][0]):
-                best[target] = (wall, n, h, periods)
-    print(f"   exact nutation frequency {exact:.10g} rad/s (period {period:.3f} s)")
-    print(table(rows, ["elements", "step [s]", "periods", "simulated [s]", "error", "rel. uncertainty",
-                       "wall [s]"]))
-    for target, label in ((1e-2, "1 %"), (3e-3, "0.3 %")):
-        if target in best:
-            w, n, h, p = best[target]
-            print(f"   {label}: {w:.2f} s wall ({n} elements, h = {h} s, {p} periods)")
-        else:
-            print(f"   {label}: not reached by the ladder")
+    exact = ladder_table(system, ladder, R, "four-boom craft (eps = 0.0625)")
+    if not args.quick:
+        wire = load_system(Path(__file__).resolve().parents[1] / "examples" / "false_stability_radial_booms.toml")
+        ladder_table(wire, [(8, None, 1.0), (12, None, 1.0), (16, None, 1.0), (16, None, 1.5), (24, None, 1.0)],
+                     args.long_repeats, "wire-boom example (eps = 2.3e-3, default step)")
 
     print("\n3. CI gate case (4 elements, h = 0.02 s, 40 s simulated)")
     wall, res = median_wall(lambda: simulate(system, duration=40.0, elements=4, step=0.02), R)

@@ -122,9 +122,9 @@ def register(subparsers) -> None:
     p.add_argument("config", help="TOML system description")
     p.add_argument("--duration", type=str, default=None,
                    help="simulated time in s (default: 12 rigid-body nutation periods)")
-    p.add_argument("--elements", type=int, default=None, help="cable elements per rod (default ceil(1/sqrt(eps)), 4..32)")
+    p.add_argument("--elements", type=int, default=None, help="cable elements per rod (default ceil(0.5/sqrt(eps)) + 2, 4..32, root-graded mesh)")
     p.add_argument("--step", type=str, default=None,
-                   help="time step in s (default: 100 steps per period of the fastest relevant motion)")
+                   help="time step in s (default: 140 steps per period of the fastest relevant motion)")
     p.add_argument("--perturbation", type=str, default="0.01",
                    help="initial transverse rate as a fraction of the spin rate (default 0.01)")
     p.add_argument("--json", action="store_true", help="print one JSON object")

@@ -390,9 +390,15 @@ def fit_nutation(time, rates, *, skip: float = 0.0, significance: float = SIGNIF
     u_g = math.hypot(sg, 0.5 * dg_half)
     g = full["growth_rate"]
 
-    # other modes that grow significantly (e.g. a supercritical rod) make it unstable too
+    # another mode that grows (e.g. a supercritical axial rod) makes the craft
+    # unstable too; only modes away from the nutation frequency (within 10 %
+    # the pencil fits the nutation's own slight non-stationarity with spurious
+    # pairs), with at least 1 % of its RMS and growing by e^(1/2) or more over
+    # the record, count
+    lam_n = abs(full["frequency"])
     growing_other = [m for m in full["modes"][full["n_nutation"]:]
-                     if m.s.real > significance * u_g + 1e-3 / T and m.rms > 1e-3 * full["modes"][0].rms]
+                     if abs(abs(m.s.imag) - lam_n) > 0.1 * lam_n and m.rms > 1e-2 * full["modes"][0].rms
+                     and m.s.real > max(significance * u_g, 0.5 / T)]
     if g > significance * u_g:
         stable, verdict = False, "growing"
         message = f"nutation grows: growth rate {g:.4g} +/- {u_g:.2g} 1/s"

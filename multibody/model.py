@@ -44,8 +44,8 @@ ROTOR_INERTIA_FRACTION = 0.5
 #: inertially fixed axis, used to measure the rods' decoupled frequencies).
 DRIVE_FACTOR = 1e9
 
-#: Fraction of the central body's mass given to each rotor (it sits at the
-#: body's centre of mass, so the split changes nothing physical).
+#: Fraction of the central body's mass given to the rotors together (they sit
+#: at the body's centre of mass, so the split changes nothing physical).
 ROTOR_MASS_FRACTION = 0.05
 
 
@@ -274,6 +274,16 @@ def _rotation_to(e: np.ndarray) -> np.ndarray:
     return np.column_stack([e, n1, n2])
 
 
+def default_grading(epsilon: float) -> float:
+    """Default mesh grading exponent of a rod with Kulla's eps (1 = uniform).
+
+    ``p = 1 + log10(0.05 / eps) / 2`` between 1 and 2: uniform for eps >=
+    0.05, quadratic (root elements n times shorter than the tip ones) at
+    eps = 5e-4 (DESIGN.md, "Element count").
+    """
+    return float(min(2.0, max(1.0, 1.0 + 0.5 * math.log10(0.05 / epsilon))))
+
+
 def hermite_bending_gram(length: float) -> np.ndarray:
     """``G_jk = int_0^L S_j'' S_k'' dx`` of the cubic Hermite shape functions, shape (4, 4).
 
@@ -374,7 +384,7 @@ def _rotor_split(system: System):
                           "(I1 + I3 - I2 or I2 + I3 - I1 is zero)")
     n = len(system.rotors)
     ja = ROTOR_INERTIA_FRACTION * room / n
-    mass = ROTOR_MASS_FRACTION * body.mass
+    mass = ROTOR_MASS_FRACTION * body.mass / n
     parts = [(mass, (0.5 * ja, 0.5 * ja, ja)) for _ in system.rotors]
     hub_inertia = np.array([i1 - n * 0.5 * ja, i2 - n * 0.5 * ja, i3 - n * ja])
     return parts, body.mass - n * mass, hub_inertia
@@ -383,7 +393,7 @@ def _rotor_split(system: System):
 def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: float = 0.01, *,
                 axial_strain: float = DEFAULT_AXIAL_STRAIN, prestretch: bool = True,
                 rotation_node: str = "RotVecLG", rotor_node: str = "Rxyz", clamp_node: str = "Rxyz",
-                driven: bool = False) -> MultibodyModel:
+                driven: bool = False, grading: float | None = 1.0) -> MultibodyModel:
     """Build and assemble the exudyn model of ``system`` in steady spin.
 
     Parameters
@@ -405,6 +415,11 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
     rotation_node, rotor_node, clamp_node : {"RotVecLG", "Rxyz"}
         exudyn node type of the hub, of the rotors and of the massless clamp
         nodes (DESIGN.md, "Rotation parameters").
+    grading : float or None
+        Mesh grading exponent p: node i of a rod sits at arc length
+        ``l (i / n)^p`` (p = 1 uniform; p > 1 refines the root, where a
+        flexible boom's centrifugal boundary layer of width ~ sqrt(eps) l
+        lies). None: :func:`default_grading` of each rod.
     driven : bool
         Hub driven at constant spin about the inertially fixed body axis 3
         through the composite centre of mass: its inertia is multiplied by
@@ -490,7 +505,10 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
         p0, e = fr.root_position, fr.direction
         l = rod.length
         ea = axial_stiffness(system, fr.index, axial_strain)
-        arc = np.linspace(0.0, l, elements + 1)
+        p_grade = default_grading(fr.epsilon) if grading is None else float(grading)
+        if not (math.isfinite(p_grade) and 1.0 <= p_grade <= 4.0):
+            raise ConfigError("grading", f"must be between 1 and 4, got {grading!r}")
+        arc = l * np.linspace(0.0, 1.0, elements + 1) ** p_grade
         tension = rod_tension(system, fr.index, arc) if prestretch else np.zeros_like(arc)
         # u(x) = int_0^x N / EA, exact for the quadratic N(x) with Simpson per interval
         strain = tension / ea
@@ -509,12 +527,11 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
                 initialVelocities=list(rigid_velocity(pos)) + list(np.cross(omega0, slope)))))
             positions.append(ref)
         objs = []
-        el_len = l / elements
         d = rod.damping * rod.bending_stiffness
-        correction = (axial_damping_correction(el_len, d, W) if rod.kind != RADIAL and d > 0 else None)
-        for a, b in zip(nodes[:-1], nodes[1:]):
+        for a, b, el_len in zip(nodes[:-1], nodes[1:], np.diff(arc)):
+            correction = (axial_damping_correction(el_len, d, W) if rod.kind != RADIAL and d > 0 else None)
             objs.append(mbs.AddObject(ObjectANCFCable(
-                nodeNumbers=[a, b], length=el_len, massPerLength=rod.mass_per_length,
+                nodeNumbers=[a, b], length=float(el_len), massPerLength=rod.mass_per_length,
                 bendingStiffness=rod.bending_stiffness, axialStiffness=ea, bendingDamping=d,
                 visualization={"show": False, "radius": 0.0, "color": [-1.0, -1.0, -1.0, -1.0]})))
             if correction is not None:

@@ -32,7 +32,7 @@ SPECTRAL_RADIUS = 0.9
 NEWTON_TOLERANCE = 1e-10
 
 #: Steps per period of the fastest motion the step must resolve (DESIGN.md).
-STEPS_PER_PERIOD = 100
+STEPS_PER_PERIOD = 140
 
 #: Default record length in nutation periods (rigid-body estimate).
 DEFAULT_PERIODS = 12
@@ -98,18 +98,19 @@ def rod_frequency_estimate(system: System, index: int) -> float:
 
 
 def default_elements(system: System) -> int:
-    """Default cable elements per rod: ``ceil(1 / sqrt(eps))`` for the most
-    flexible rod, between 4 and 32.
+    """Default cable elements per rod: ``ceil(0.5 / sqrt(eps)) + 2`` for the
+    most flexible rod, between 4 and 32, on the mesh graded by
+    :func:`~spinstab.multibody.model.default_grading`.
 
     The root boundary layer of a flexible boom in the centrifugal field is
-    about ``sqrt(eps) l`` wide; one element per layer width keeps the nutation
-    frequency within about 1e-4 (DESIGN.md, "Element count": eps = 0.0625 with
-    4 elements: +5e-5; eps = 2.3e-3 with 8: -3.5e-2, with 16: -2.8e-3).
+    about ``sqrt(eps) l`` wide (DESIGN.md, "Element count": eps = 0.0625, 4
+    uniform elements: +3e-5; eps = 2.3e-3, 12 elements graded with p = 2:
+    element error below 2e-4, uniform 24 elements: -3.6e-3).
     """
     if not system.rods:
         return DEFAULT_ELEMENTS
     eps = min(fr.epsilon for fr in system.rod_frames)
-    return int(min(32, max(DEFAULT_ELEMENTS, math.ceil(1.0 / math.sqrt(eps)))))
+    return int(min(32, max(DEFAULT_ELEMENTS, math.ceil(0.5 / math.sqrt(eps)) + 2)))
 
 
 def default_step(system: System) -> float:
@@ -184,9 +185,8 @@ def angular_momentum(model: MultibodyModel) -> np.ndarray:
     N3, N4 = 3 * xi ** 2 - 2 * xi ** 3, -xi ** 2 + xi ** 3
     for rm in model.rods:
         rod = model.system.rods[rm.index]
-        h = rod.length / model.elements
         states = [model.node_state(n) for n in rm.nodes]
-        for (qa, va), (qb, vb) in zip(states[:-1], states[1:]):
+        for (qa, va), (qb, vb), h in zip(states[:-1], states[1:], np.diff(rm.arc)):
             r = np.outer(N1, qa[:3]) + np.outer(N2 * h, qa[3:]) + np.outer(N3, qb[:3]) + np.outer(N4 * h, qb[3:])
             v = np.outer(N1, va[:3]) + np.outer(N2 * h, va[3:]) + np.outer(N3, vb[:3]) + np.outer(N4 * h, vb[3:])
             L += rod.mass_per_length * h * (wq[:, None] * np.cross(r, v)).sum(axis=0)
@@ -254,8 +254,8 @@ def solver_settings(step: float, duration: float, *, spectral_radius: float = SP
 
 def integrate(model: MultibodyModel, duration: float, step: float, *, progress=None,
               amplitude_limit: float = AMPLITUDE_LIMIT, momentum_tolerance: float = MOMENTUM_TOLERANCE,
-              spectral_radius: float = SPECTRAL_RADIUS, newton_tolerance: float = NEWTON_TOLERANCE,
-              sensors=()) -> Integration:
+              spectral_radius: float = SPECTRAL_RADIUS,
+              newton_tolerance: float = NEWTON_TOLERANCE) -> Integration:
     """Integrate an assembled model and return the hub's body-frame rates.
 
     Parameters
@@ -266,14 +266,13 @@ def integrate(model: MultibodyModel, duration: float, step: float, *, progress=N
     progress : callable(float) or None
         Called with the completed fraction (0..1) about a hundred times.
     amplitude_limit : float
-        Stop when the transverse rate exceeds this fraction of the spin rate.
+        Stop when the transverse rate exceeds this fraction of the spin rate
+        (and five times the initial perturbation).
     momentum_tolerance : float
         Raise NumericalError when the total angular momentum drifts by more
         than this (relative).
     spectral_radius, newton_tolerance : float
         Solver settings (DESIGN.md).
-    sensors : sequence of int
-        Extra exudyn sensors (storeInternal) whose data the caller reads itself.
 
     Returns
     -------
@@ -318,7 +317,7 @@ def integrate(model: MultibodyModel, duration: float, step: float, *, progress=N
             state["error"] = (f"total angular momentum drifted by {drift:.3g} (relative) at t = {t:.6g} s, "
                               f"more than the tolerated {momentum_tolerance:g}")
             return False
-        if math.hypot(w[0], w[1]) > amplitude_limit * W:
+        if math.hypot(w[0], w[1]) > max(amplitude_limit, 5 * abs(model.perturbation)) * W:
             state["stopped"] = (f"transverse rate exceeded {amplitude_limit:g} x spin at t = {t:.6g} s "
                                 "(nutation grown beyond the small-angle regime)")
             return False
@@ -488,7 +487,7 @@ def simulate(system: System, duration: float | None = None, elements: int | None
              step: float | None = None, perturbation: float = 0.01, progress=None, *,
              axial_strain: float = DEFAULT_AXIAL_STRAIN, spectral_radius: float = SPECTRAL_RADIUS,
              newton_tolerance: float = NEWTON_TOLERANCE,
-             amplitude_limit: float = AMPLITUDE_LIMIT) -> SimulationResult:
+             amplitude_limit: float = AMPLITUDE_LIMIT, grading: float | None = None) -> SimulationResult:
     """Simulate the nonlinear flexible craft in exudyn and fit its nutation.
 
     The craft starts in steady spin about body axis 3 (rods pre-stretched to
@@ -503,7 +502,7 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         (``DEFAULT_PERIODS`` rigid nutation periods).
     elements : int, optional
         ANCF cable elements per rod. Default :func:`default_elements`
-        (``ceil(1 / sqrt(eps))``, 4 to 32).
+        (``ceil(0.5 / sqrt(eps)) + 2``, 4 to 32).
     step : float, optional
         Time step, s. Default :func:`default_step`.
     perturbation : float
@@ -514,6 +513,9 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         Expert settings (DESIGN.md): centrifugal root strain that sets EA,
         generalised-alpha spectral radius, Newton tolerance, early-stop
         amplitude (fraction of the spin rate).
+    grading : float or None
+        Mesh grading exponent (1 uniform, up to 4); None: from each rod's eps
+        (:func:`~spinstab.multibody.model.default_grading`).
 
     Returns
     -------
@@ -541,12 +543,14 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         raise ConfigError("step", f"{step:g} s leaves fewer than 50 steps in the duration {duration:g} s")
     if perturbation > 0.2:
         raise ConfigError("perturbation", f"{perturbation:g} is not a small perturbation (at most 0.2 of the spin)")
-    model = build_model(system, elements, perturbation, axial_strain=axial_strain)
+    model = build_model(system, elements, perturbation, axial_strain=axial_strain, grading=grading)
     run = integrate(model, duration, step, progress=progress, amplitude_limit=amplitude_limit,
                     spectral_radius=spectral_radius, newton_tolerance=newton_tolerance)
     settings = {"spin_rate": system.spin_rate, "spectral_radius": spectral_radius, "newton_tolerance": newton_tolerance,
                 "axial_strain": axial_strain, "amplitude_limit": amplitude_limit,
                 "axial_stiffness": [r.axial_stiffness for r in model.rods],
+                "grading": [float(np.log(r.arc[1] / r.arc[-1]) / np.log(1.0 / elements)) if elements > 1 else 1.0
+                            for r in model.rods],
                 "rotor_inertia": [list(r.inertia) for r in model.rotors]}
     skip = min(SKIP_STEPS * step, 0.1 * (run.time[-1] - run.time[0]))
     try:

@@ -58,3 +58,17 @@ def test_hodges_rutkowski_flap_and_lead_lag_table(lam):
 @pytest.mark.parametrize("lam", [4, 8, 10, 12])
 def test_hodges_rutkowski_table_high_speed_16_elements(lam):
     check(lam, 16, (1e-4, 4e-4, 3e-3))
+
+
+def test_axial_rod_decoupled_frequencies_are_the_cantilever_ones_shifted_by_the_spin():
+    # a rod on the spin axis feels no centrifugal load: in inertial space it
+    # vibrates at the non-rotating cantilever frequencies w_n in every plane,
+    # seen from the spinning hub at w_n +/- W (physics.md)
+    W = 1.0
+    system = System(spin_rate=W, body=Body(1e9, (1.0, 1.0, 1.0)),
+                    rods=(Rod("axial", 1.0, 1.0, 1.0, root=0.0),), translation="fixed")
+    res = rod_frequencies(system, elements=8, count=2)
+    w1 = TABLE[0][0]
+    for freqs in (res.out_of_plane, res.in_plane):
+        assert freqs[0] == pytest.approx(w1 - W, rel=6e-5)
+        assert freqs[1] == pytest.approx(w1 + W, rel=6e-5)

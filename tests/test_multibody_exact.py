@@ -57,7 +57,7 @@ def test_stability_verdicts_on_both_sides_of_the_exact_limit():
         period = 2 * math.pi / exact.frequency
         # chosen so that the growth or decay time is at most 20 nutation periods (here about 4)
         assert 1 / abs(exact.growth_rate) < 20 * period
-        res = simulate(system, duration=2 * period, elements=4)
+        res = simulate(system, duration=2 * period, elements=4, step=0.022)
         nf = res.nutation
         assert res.stable is stable, nf.message
         assert nf.direction == exact.direction  # retrograde beyond the limit, prograde inside

@@ -109,3 +109,12 @@ def test_bad_records_are_refused_with_a_reason():
         fit_nutation(T, r)
     with pytest.raises(NumericalError, match="zero"):
         fit_nutation(T, np.zeros((T.size, 3)))
+
+
+def test_a_growing_rod_mode_makes_the_verdict_unstable_although_the_nutation_decays():
+    # e.g. a supercritical axial rod: its own mode grows while the nutation decays
+    z = 0.02 * np.exp((-2e-3 + 0.7j) * T) + 2e-3 * np.exp((0.02 + 3.0j) * T)
+    fit = fit_nutation(T, rates(z))
+    assert fit.growth_rate == pytest.approx(-2e-3, rel=1e-6)
+    assert fit.stable is False and fit.verdict == "growing"
+    assert "3 rad/s grows" in fit.message
