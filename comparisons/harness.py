@@ -518,7 +518,11 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
     # ---- multibody
     if "multibody" in methods:
         t0 = time.perf_counter()
-        _multibody_entries(result, system, ex, quantities, crit_cfg, settings["multibody"], quick,
+        # explicit exudyn points ("sides") lie on the case's critical path whether or not the
+        # critical value itself was asked for
+        mb_crit = crit_cfg if crit_cfg is not None or not settings["multibody"].get("sides") \
+            else settings.get("critical")
+        _multibody_entries(result, system, ex, quantities, mb_crit, settings["multibody"], quick,
                            lambda f, m="": report(0.5 + 0.5 * f, m))
         result.timings["multibody"] = time.perf_counter() - t0
     report(1.0, "done")
