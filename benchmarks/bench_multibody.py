@@ -96,19 +96,23 @@ def main(argv=None):
         exact = natural_frequencies(system).nutation.frequency
         period = 2 * math.pi / exact
         rows, best = [], {}
-        for n, h, periods in ladder:
-            wall, res = median_wall(lambda: simulate(system, duration=periods * period, elements=n, step=h),
-                                    repeats)
+        for entry in ladder:
+            n, h, periods = entry[:3]
+            grading = entry[3] if len(entry) > 3 else None
+            wall, res = median_wall(lambda: simulate(system, duration=periods * period, elements=n, step=h,
+                                                     grading=grading), repeats)
             err = res.nutation.frequency / exact - 1
-            rows.append((n, f"{res.step:.4g}", periods, f"{periods * period:.1f}", f"{err:+.2e}",
+            rows.append((n, res.settings["grading"][0] if res.settings["grading"] else 1.0,
+                         f"{res.step:.4g}", periods, f"{periods * period:.1f}", f"{err:+.2e}",
                          f"{res.nutation.frequency_uncertainty / exact:.1e}", f"{wall:.2f}"))
             for target in (1e-2, 3e-3):
                 if abs(err) < target and (target not in best or wall < best[target][0]):
                     best[target] = (wall, n, res.step, periods)
         print(f"   exact nutation frequency {exact:.10g} rad/s (period {period:.3f} s); "
               f"median of {repeats} run(s)")
-        print(table(rows, ["elements", "step [s]", "periods", "simulated [s]", "error", "rel. uncertainty",
-                           "wall [s]"]))
+        print(table([(r[0], f"{r[1]:.2f}") + r[2:] for r in rows],
+                    ["elements", "grading", "step [s]", "periods", "simulated [s]", "error", "rel. uncertainty",
+                     "wall [s]"]))
         for target, label in ((1e-2, "1 %"), (3e-3, "0.3 %")):
             if target in best:
                 w, n, h, p = best[target]
@@ -119,14 +123,15 @@ def main(argv=None):
 
     system = four_boom(4)
     ladder = [(2, 0.04, 1.5), (2, 0.02, 1.5), (3, 0.04, 1.5), (3, 0.02, 2.0), (4, 0.04, 1.5), (4, 0.02, 2.0),
-              (4, 0.02, 5.0), (8, 0.01, 5.0)]
+              (4, 0.02, 5.0), (8, 0.01, 5.0), (4, None, 12.0)]
     if args.quick:
         ladder = ladder[:2] + ladder[4:6]
     exact = ladder_table(system, ladder, R, "four-boom craft (eps = 0.0625)")
     if not args.quick:
         wire = load_system(Path(__file__).resolve().parents[1] / "examples" / "false_stability_radial_booms.toml")
-        ladder_table(wire, [(8, None, 1.0), (12, None, 1.0), (16, None, 1.0), (16, None, 1.5), (24, None, 1.0)],
-                     args.long_repeats, "wire-boom example (eps = 2.3e-3, default step)")
+        ladder_table(wire, [(8, None, 1.0), (13, None, 1.0), (16, None, 1.0), (13, None, 1.5),
+                            (24, None, 1.0, 1.0), (13, 0.0226, 1.0)],
+                     args.long_repeats, "wire-boom example (eps = 2.3e-3; default step and grading unless given)")
 
     print("\n3. CI gate case (4 elements, h = 0.02 s, 40 s simulated)")
     wall, res = median_wall(lambda: simulate(system, duration=40.0, elements=4, step=0.02), R)

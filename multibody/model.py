@@ -439,13 +439,12 @@ def build_model(system: System, elements: int = DEFAULT_ELEMENTS, perturbation: 
     """
     import exudyn as exu
     from exudyn.itemInterface import (MarkerBodyPosition, MarkerBodyRigid, MarkerNodeCoordinates,
-                                      MarkerNodePosition, MarkerNodeRigid, NodePointSlope1,
-                                      NodeRigidBodyRotVecLG, ObjectANCFCable,
+                                      MarkerNodePosition, NodePointSlope1, ObjectANCFCable,
                                       ObjectConnectorCoordinateVector, ObjectGenericODE2, ObjectGround,
                                       ObjectJointPrismaticX, ObjectJointRevoluteZ,
                                       ObjectJointSpherical, ObjectMassPoint, ObjectRigidBody,
                                       SensorNode)
-    from exudyn.rigidBodyUtilities import HomogeneousTransformation, RotationMatrix2RotationVector
+    from exudyn.rigidBodyUtilities import HomogeneousTransformation
 
     if isinstance(elements, bool) or not isinstance(elements, (int, np.integer)) or elements < 1:
         raise ConfigError("elements", f"must be an integer >= 1, got {elements!r}")

@@ -458,10 +458,7 @@ class SimulationResult:
         -------
         matplotlib.figure.Figure
         """
-        import matplotlib
-
-        matplotlib.use("Agg", force=False)
-        from matplotlib.figure import Figure
+        from matplotlib.figure import Figure  # no pyplot: no display, no global state
 
         fig = Figure(figsize=(8, 5.5), layout="constrained")
         ax1, ax2 = fig.subplots(2, 1, sharex=True)
