@@ -111,12 +111,14 @@ def test_falsely_stable_wire_booms_grow_in_the_simulation():
     assert not stability(system).stable
     exact = natural_frequencies(system).nutation
     period = 2 * math.pi / exact.frequency
-    res = simulate(system, duration=1.5 * period, elements=16)
+    # 16 uniform elements: the growth rate of these heavily damped booms needs the
+    # outer elements as fine as the root ones (root-graded meshes: -6 to -9 %)
+    res = simulate(system, duration=1.5 * period, elements=16, grading=1.0)
     nf = res.nutation
     assert res.stable is False, nf.message
     assert nf.direction == exact.direction == "retrograde"
-    assert nf.frequency == pytest.approx(exact.frequency, rel=1e-2)  # measured -0.28 %
-    assert nf.growth_rate == pytest.approx(exact.growth_rate, rel=0.1)  # measured -2.3 %
+    assert nf.frequency == pytest.approx(exact.frequency, rel=1e-2)  # measured -0.19 %
+    assert nf.growth_rate == pytest.approx(exact.growth_rate, rel=0.1)  # measured -1.6 % +/- 2.4 %
 
 
 @pytest.mark.slow
