@@ -77,13 +77,9 @@ def cable_z1(rho, beta=0.0):
     float or ndarray (dimensionless)
     """
     rho = np.asarray(rho, dtype=float)
-    beta = np.asarray(beta, dtype=float)
     if np.any(rho <= 0):
         raise ConfigError("rho", f"eq. 27 needs the root off the spin axis (rho > 0), got {rho}")
-    if np.any(beta < 0):
-        raise ConfigError("beta", f"tip-mass ratio must be >= 0, got {beta}")
-    b = beta / (1.0 + beta)
-    return 0.5 * (1.0 + b) / rho
+    return 0.5 * (1.0 + _tip_fraction(beta)) / rho
 
 
 def cable_z8(rho, beta=0.0):
@@ -105,11 +101,15 @@ def cable_z8(rho, beta=0.0):
     float or ndarray (dimensionless)
     """
     rho = np.asarray(rho, dtype=float)
+    return 1.0 / 3.0 + 0.5 * rho + (2.0 / 3.0 + 0.5 * rho) * _tip_fraction(beta)
+
+
+def _tip_fraction(beta):
+    """m / (mu l + m) from the tip-mass ratio beta = m / (mu l) (validated >= 0)."""
     beta = np.asarray(beta, dtype=float)
     if np.any(beta < 0):
         raise ConfigError("beta", f"tip-mass ratio must be >= 0, got {beta}")
-    b = beta / (1.0 + beta)
-    return 1.0 / 3.0 + 0.5 * rho + (2.0 / 3.0 + 0.5 * rho) * b
+    return beta / (1.0 + beta)
 
 
 # ---------------------------------------------------------------------------
