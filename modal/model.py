@@ -32,7 +32,7 @@ import scipy.linalg
 
 from ..errors import ConfigError, NumericalError
 from ..results import Root
-from ..system import RADIAL, System
+from ..system import RADIAL, System, _choice
 from .shapes import BASES, modal_integrals
 
 HUB_VELOCITIES = ("Omega1", "Omega2", "Omega3", "c1", "c2", "c3")
@@ -73,9 +73,7 @@ def _check_modes(modes) -> int:
 
 
 def _check_basis(basis) -> str:
-    if basis not in BASES:
-        raise ConfigError("basis", f"must be one of {', '.join(map(repr, BASES))}, got {basis!r}")
-    return basis
+    return _choice("basis", basis, BASES)
 
 
 @dataclass(frozen=True)

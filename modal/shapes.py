@@ -47,6 +47,7 @@ import scipy.optimize
 from numpy.polynomial import legendre as npleg
 
 from ..errors import ConfigError, NumericalError
+from ..system import _choice
 
 BASES = ("cantilever", "rotating")
 
@@ -285,8 +286,7 @@ def modal_integrals(n: int, basis: str, alpha: float, rho: float, lam2: float,
     -------
     ModalIntegrals
     """
-    if basis not in BASES:
-        raise ConfigError("basis", f"must be one of {', '.join(map(repr, BASES))}, got {basis!r}")
+    _choice("basis", basis, BASES)
     if n < 1:
         raise ConfigError("modes", f"must be >= 1, got {n}")
     if basis == "cantilever" or not tension or lam2 == 0.0:
