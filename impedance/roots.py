@@ -678,20 +678,17 @@ class CampbellResult:
     roots : list of list of Root
         The roots at each spin rate (Im >= 0, ascending).
     nutation : list of NutationMode
-    full_solves : int
-        Spin rates solved (all, from scratch).
     """
 
     spin_rates: np.ndarray
     roots: list
     nutation: list
-    full_solves: int
     method: str = "impedance"
 
     def to_dict(self) -> dict:
         return {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
                 "roots": [[r.to_dict() for r in rs] for rs in self.roots],
-                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves}
+                "nutation": [n.to_dict() for n in self.nutation]}
 
     def plot(self, ax=None, critical=()):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
@@ -750,4 +747,4 @@ def campbell(system, spin_rates, max_frequency: float | None = None) -> Campbell
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
     results = [natural_frequencies(set_parameter(system, "spin_rate", w), max_frequency) for w in speeds]
     return CampbellResult(spin_rates=speeds, roots=[r.roots for r in results],
-                          nutation=[r.nutation for r in results], full_solves=len(results))
+                          nutation=[r.nutation for r in results])
