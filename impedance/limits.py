@@ -25,8 +25,7 @@ import scipy.optimize
 
 from ..errors import ConfigError, NumericalError
 from ..paths import get_parameter, set_parameter
-from .axial import cantilever_eigenvalues
-from .model import ImpedanceModel, stability
+from .model import ImpedanceModel, axial_subcriticality, stability
 
 
 @dataclass
@@ -62,11 +61,7 @@ def _margin(system) -> float:
 
 def _supercritical_function(system) -> float:
     """min over axial rods of eps lambda_1^4 - 1 (negative: supercritical); +inf without axial rods."""
-    vals = []
-    for fr in system.rod_frames:
-        if fr.rod.kind == "axial":
-            vals.append(fr.epsilon * cantilever_eigenvalues(fr.tip_mass_ratio, 1)[0] ** 4 - 1.0)
-    return min(vals) if vals else np.inf
+    return min(axial_subcriticality(system).values(), default=np.inf)
 
 
 def critical_values(system, path: str, lo: float, hi: float, points: int = 41,
