@@ -22,7 +22,7 @@ import numpy as np
 from ..errors import NumericalError
 from ..system import RADIAL, System
 from .axial import axial_impedance, cantilever_eigenvalues
-from .radial import RadialRodSolver, radial_impedance
+from .radial import RadialRodSolver, apply_coefficients, radial_coefficients
 
 #: Active degrees of freedom (indices into the six) for free and fixed translation.
 DOFS = {"free": (0, 1, 2, 3, 4, 5), "fixed": (0, 1, 2)}
@@ -113,25 +113,38 @@ class ImpedanceModel:
                 self._rods.append(("radial", fr, solvers[key], mass, azimuth_transform(fr.phi)))
             else:
                 self._rods.append(("axial", fr, None, mass, None))
-        self._rot = rotor_impedance(system)
+        # A_rig + A_rot = A0 + s A1; the radial rods of one solver summed into one
+        # coefficient tensor of eq. 18 (rotated by eq. 21): one product per evaluation
+        self._A0 = rigid_impedance(self.system, 0.0).real + rotor_impedance(system)
+        self._A1 = rigid_impedance(self.system, 1.0).real - rigid_impedance(self.system, 0.0).real
+        groups = {}
+        for kind, fr, solver, mass, T in self._rods:
+            if kind == "radial":
+                C = np.einsum("ab,kjbc,dc->kjad", T, self._rod_coefficients(fr, mass), T)
+                if id(solver) in groups:
+                    groups[id(solver)][1] += C
+                else:
+                    groups[id(solver)] = [solver, C]
+        self._radial_groups = list(groups.values())
+        self._axial = [(fr, mass) for kind, fr, _, mass, _ in self._rods if kind != "radial"]
 
     # -- matrices -----------------------------------------------------------------
 
-    def rod_impedance(self, index: int, s, _zcache=None) -> np.ndarray:
+    def _rod_coefficients(self, fr, mass):
+        return radial_coefficients(mass, fr.rod.length, fr.h, self.W)
+
+    def rod_impedance(self, index: int, s) -> np.ndarray:
         """Elastic impedance of rod ``index`` in body axes, shape np.shape(s) + (6, 6)."""
         kind, fr, solver, mass, T = self._rods[index]
         s = np.asarray(s, dtype=complex)
-        rod = fr.rod
         if kind == "radial":
             p = s / self.W
-            if _zcache is None:
-                Z = solver.z_integrals(p)
-            else:
-                Z = _zcache.get(id(solver))
-                if Z is None:
-                    Z = _zcache[id(solver)] = solver.z_integrals(p)
-            A = radial_impedance(Z, p, mass, rod.length, fr.h, self.W)
-            return T @ A @ T.T
+            C = np.einsum("ab,kjbc,dc->kjad", T, self._rod_coefficients(fr, mass), T)
+            return apply_coefficients(C, solver.z_integrals(p), p)
+        return self._axial_impedance(fr, mass, s)
+
+    def _axial_impedance(self, fr, mass, s):
+        rod = fr.rod
         return axial_impedance(s, self.W, fr.epsilon, fr.rho, fr.tip_mass_ratio,
                                rod.damping * self.damping_scale, mass, rod.length, fr.sign)
 
@@ -142,11 +155,13 @@ class ImpedanceModel:
         composite; used to continue the nutation root from the rigid body).
         """
         s = np.asarray(s, dtype=complex)
-        A = rigid_impedance(self.system, s) + self._rot
+        A = self._A0 + s[..., None, None] * self._A1
         if elastic_scale != 0.0:
-            zcache = {}
-            for i in range(len(self._rods)):
-                A = A + elastic_scale * self.rod_impedance(i, s, zcache)
+            p = s / self.W
+            for solver, C in self._radial_groups:
+                A = A + elastic_scale * apply_coefficients(C, solver.z_integrals(p), p)
+            for fr, mass in self._axial:
+                A = A + elastic_scale * self._axial_impedance(fr, mass, s)
         return A
 
     def active(self, s, elastic_scale: float = 1.0) -> np.ndarray:

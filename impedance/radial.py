@@ -48,6 +48,10 @@ TAIL_TOLERANCE = 1e-13
 ROUNDOFF_FLOOR = 1e-11
 
 
+#: Undamped batches of at least this many points are solved through one Schur
+#: factorisation of the rod operator instead of one LU per point.
+SCHUR_MIN_POINTS = 48
+
 #: Verified coefficient counts shared between solvers: (rho, beta, tau W, plane shift,
 #: |s/W| bound) -> [(eps, n), ...].
 _VERIFIED: dict = {}
@@ -80,6 +84,7 @@ class RadialRodSolver:
         self.tau_w = float(tau_w)
         self._verified = {}
         self._decoupled_cache = {}
+        self._schur = {}
         t0 = rho + 0.5 + beta * (1.0 + rho)
         if t0 <= 0:
             raise NumericalError(f"radial rod with rho = {rho:g}, tip ratio {beta:g} has no tension "
@@ -103,6 +108,10 @@ class RadialRodSolver:
 
     def _solve_n(self, n, p, shift):
         _, _, _, rhs, g = self._operators(n)
+        if self.tau_w == 0.0 and p.size >= SCHUR_MIN_POINTS:
+            a = self._solve_schur(n, p * p - shift)
+            if np.all(np.isfinite(a)):
+                return a, g
         # chunks of at most ~64 MB of matrices
         chunk = max(1, int(4e6 // (n * n)))
         a = np.empty((p.size, n, 2), dtype=complex)
@@ -123,6 +132,31 @@ class RadialRodSolver:
                                  f"rho = {self.rho:g}, n = {n}) at s/W = {bad}: a decoupled rod frequency "
                                  "(a pole of A)?")
         return a, g
+
+    def _solve_schur(self, n, c):
+        """Undamped solutions at many c = p^2 - shift by one Schur factorisation (both planes).
+
+        L = M + c R with M = eps P + Q, so L^-1 F = (I + c B)^-1 M^-1 F with
+        B = M^-1 R = U T U^H (complex Schur form): one back substitution in
+        the triangular T per point, vectorised over the points (orthogonal
+        reduction, as stable as the direct solve; agreement with it to
+        ~1e-14 is tested). Returns (len(c), n, 2) coefficients.
+        """
+        fac = self._schur.get(n)
+        if fac is None:
+            P, Q, R, rhs, _ = self._operators(n)
+            X = np.linalg.solve(self.epsilon * P + Q, np.hstack([R, rhs]))
+            T, U = scipy.linalg.schur(X[:, :n], output="complex")
+            fac = self._schur[n] = (T, U, U.conj().T @ X[:, n:])
+        T, U, b = fac
+        c = np.asarray(c, dtype=complex)
+        y = np.empty((c.size, n, 2), dtype=complex)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            d = 1.0 + c[:, None] * np.diag(T)[None, :]
+            for i in range(n - 1, -1, -1):
+                acc = b[i][None, :] - c[:, None] * (T[i, i + 1:] @ y[:, i + 1:, :])
+                y[:, i, :] = acc / d[:, i:i + 1]
+        return U @ y
 
     def coefficients_needed(self, pmax: float, shift: float) -> int:
         """Number of Chebyshev coefficients that resolves |s/W| <= pmax in one plane.
@@ -408,11 +442,102 @@ def _operators(rho: float, beta: float, n: int):
     return ops
 
 
+def radial_coefficients(mass: float, length: float, h: float, spin_rate: float) -> np.ndarray:
+    """Eq. 18 (with tip mass) as a tensor: A_rad(p) = sum_kj Z_k(p) p^j C[k, j].
+
+    The radial rod's elastic impedance is linear in the deflection integrals
+    Z1..Z8 with coefficients that are polynomials of degree <= 3 in p = s/W;
+    C holds those coefficients, so that rods sharing one solver (equal eps,
+    rho, beta, damping) are summed once (after the azimuth rotation of
+    eq. 21) and A is one matrix product per evaluation.
+
+    Parameters
+    ----------
+    mass : float
+        mu l + m, kg.
+    length : float
+        l, m.
+    h : float
+        Height of the root above the composite equatorial plane, m.
+    spin_rate : float
+        W, rad/s.
+
+    Returns
+    -------
+    ndarray, float, shape (8, 4, 6, 6)
+        C[k, j, row, column], rows (M1, M2, M3, K1, K2, K3), columns
+        (Omega1, Omega2, Omega3~, c1, c2, c3), rod along body axis 1.
+    """
+    W, l = spin_rate, length
+    W2 = W * W
+    # row vectors of <v>, <(rho+x) v>, <w>, <(rho+x) w> over the six velocities, as
+    # V[k, j, column] (coefficient of Z_k p^j), s = p W:
+    # a_v = -[-s h O1 + W h O2 + W c1 + s c2] / (W^2 l), b_v = -s O3 / W^2,
+    # a_w = -s c3 / (W^2 l), b_w = -(W O1 - s O2) / W^2
+    def v_row(za, zb):
+        V = np.zeros((8, 4, 6))
+        V[za, 1, 0] = h / (W * l)
+        V[za, 0, 1] = -h / (W * l)
+        V[zb, 1, 2] = -1.0 / W
+        V[za, 0, 3] = -1.0 / (W * l)
+        V[za, 1, 4] = -1.0 / (W * l)
+        return V
+
+    def w_row(za, zb):
+        V = np.zeros((8, 4, 6))
+        V[zb, 0, 0] = -1.0 / W
+        V[zb, 1, 1] = 1.0 / W
+        V[za, 1, 5] = -1.0 / (W * l)
+        return V
+
+    def times(poly, V):
+        """V multiplied by the polynomial sum_i poly[i] p^i (degree stays <= 3)."""
+        out = np.zeros_like(V)
+        for i, c in enumerate(poly):
+            if c:
+                out[:, i:] += c * V[:, : 4 - i]
+        return out
+
+    v0, v1 = v_row(0, 1), v_row(2, 3)
+    w0, w1 = w_row(4, 5), w_row(6, 7)
+    m = mass
+    rows = [
+        times([m * l * h * W2, 0.0, -m * l * h * W2], v0),                          # M1, eq. 13a
+        times([-m * l * l * W2, 0.0, -m * l * l * W2], w1)
+        + times([0.0, -2 * m * l * h * W2], v0),                                    # M2, eq. 13b
+        times([0.0, 0.0, m * l * l * W2], v1),                                      # M3, eq. 13c
+        times([0.0, -2 * m * l * W2], v0),                                          # K1, eq. 13d
+        times([-m * l * W2, 0.0, m * l * W2], v0),                                  # K2, eq. 13e
+        times([0.0, 0.0, m * l * W2], w0),                                          # K3, eq. 13f
+    ]
+    return np.stack(rows, axis=-2)
+
+
+def apply_coefficients(C, Z, p) -> np.ndarray:
+    """A(p) = sum_kj Z_k p^j C[k, j] for C of :func:`radial_coefficients` (possibly summed).
+
+    Parameters
+    ----------
+    C : ndarray, shape (8, 4, 6, 6)
+    Z : ndarray, complex, shape (..., 8)
+    p : ndarray, complex, shape (...)
+
+    Returns
+    -------
+    ndarray, complex, shape (..., 6, 6)
+    """
+    p = np.asarray(p, dtype=complex)
+    Z = np.asarray(Z)
+    powers = p[..., None] ** np.arange(4)
+    ZP = (Z[..., :, None] * powers[..., None, :]).reshape(p.shape + (32,))
+    return (ZP @ C.reshape(32, 36)).reshape(p.shape + (6, 6))
+
+
 def radial_impedance(Z, p, mass: float, length: float, h: float, spin_rate: float) -> np.ndarray:
     """Impedance of a radial rod along body axis 1 (Kulla eq. 18, with tip mass).
 
     Only the elastic part: the rod as a rigid line is part of the composite
-    rigid body (A_rig).
+    rigid body (A_rig). See :func:`radial_coefficients`.
 
     Parameters
     ----------
@@ -435,31 +560,4 @@ def radial_impedance(Z, p, mass: float, length: float, h: float, spin_rate: floa
         Rows (M1, M2, M3, K1, K2, K3) in N m and N, columns (Omega1, Omega2,
         Omega3~, c1, c2, c3) in rad/s and m/s.
     """
-    p = np.asarray(p, dtype=complex)
-    Z = np.asarray(Z)
-    W, l = spin_rate, length
-    z = [Z[..., k] for k in range(8)]
-    zero = np.zeros_like(p)
-    # s = p W. Row vectors of <v>, <(rho+x) v>, <w>, <(rho+x) w> over the six velocities
-    # (a_v = -[-s h O1 + W h O2 + W c1 + s c2] / (W^2 l), b_v = -s O3 / W^2,
-    #  a_w = -s c3 / (W^2 l), b_w = -(W O1 - s O2) / W^2).
-    def v_row(za, zb):
-        return np.stack([za * p * h / (W * l), -za * h / (W * l), -zb * p / W, -za / (W * l),
-                         -za * p / (W * l), zero], axis=-1)
-
-    def w_row(za, zb):
-        return np.stack([-zb / W, zb * p / W, zero, zero, zero, -za * p / (W * l)], axis=-1)
-
-    v0, v1 = v_row(z[0], z[1]), v_row(z[2], z[3])
-    w0, w1 = w_row(z[4], z[5]), w_row(z[6], z[7])
-    pe = p[..., None]
-    W2 = W * W
-    rows = [
-        mass * l * h * W2 * (1 - pe * pe) * v0,                                  # M1, eq. 13a
-        -mass * l * l * W2 * (pe * pe + 1) * w1 - 2 * mass * l * h * W2 * pe * v0,  # M2, eq. 13b
-        mass * l * l * W2 * pe * pe * v1,                                        # M3, eq. 13c
-        -2 * mass * l * W2 * pe * v0,                                            # K1, eq. 13d
-        mass * l * W2 * (pe * pe - 1) * v0,                                      # K2, eq. 13e
-        mass * l * W2 * pe * pe * w0,                                            # K3, eq. 13f
-    ]
-    return np.stack(rows, axis=-2)
+    return apply_coefficients(radial_coefficients(mass, length, h, spin_rate), Z, p)

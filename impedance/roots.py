@@ -75,7 +75,7 @@ class FrequencyResult:
 
 # -- decoupled frequencies ------------------------------------------------------------
 
-def decoupled_frequencies(system, count: int = 3) -> list:
+def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None = None) -> list:
     """The poles of det A: each rod's frequencies when clamped to a hub spinning about a fixed axis.
 
     Radial rods: rotating-cantilever frequencies in the meridian (flapwise)
@@ -90,7 +90,7 @@ def decoupled_frequencies(system, count: int = 3) -> list:
     """
     W = system.spin_rate
     out = []
-    model = ImpedanceModel(system, damping_scale=0.0)
+    model = model or ImpedanceModel(system, damping_scale=0.0)
     for kind, fr, solver, _, _ in model._rods:
         if kind == RADIAL:
             for plane in ("meridian", "equatorial"):
@@ -135,7 +135,10 @@ class CharacteristicFunction:
 
     def __call__(self, s):
         s = np.asarray(s, dtype=complex)
-        A = self.model.active(s, self.elastic_scale)
+        return self.from_matrix(s, self.model.active(s, self.elastic_scale))
+
+    def from_matrix(self, s, A):
+        """D at s from the active matrix A(s) (shape np.shape(s) + (n, n)) evaluated by the caller."""
         idx = np.array(self._pos)
         A = A[..., idx[:, None], idx[None, :]]
         # divide the Omega3~ and c3 columns by s (exact structural zeros at s = 0)
@@ -145,6 +148,29 @@ class CharacteristicFunction:
         if self.drift:
             d = d / ((s * s + self.W ** 2) / self.W ** 2)
         return d
+
+
+class _BlockDeterminants:
+    """D of every decoupled block of one model from a single evaluation of A per call.
+
+    ``f(s, which)``: s (1-d) and, per point, the index of its block in
+    ``blocks``; the root finders iterate on roots of all blocks together.
+    """
+
+    def __init__(self, model, blocks, elastic_scale: float = 1.0):
+        self.model, self.scale = model, elastic_scale
+        self.D = [CharacteristicFunction(model, elastic_scale, b) for b in blocks]
+
+    def __call__(self, s, which):
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        which = np.broadcast_to(np.asarray(which), s.shape)
+        A = self.model.active(s, self.scale)
+        out = np.empty(s.shape, dtype=complex)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            for b in np.unique(which):
+                sel = which == b
+                out[sel] = self.D[b].from_matrix(s[sel], A[sel])
+        return out
 
 
 def decoupled_blocks(model: ImpedanceModel) -> list:
@@ -197,16 +223,18 @@ def _band_grid(poles, wmax, n=600):
 def _secant(f, s0, s1, tol=1e-14, maxit=60):
     """Complex secant iterations from (s0, s1), vectorised: arrays of starts solve together.
 
-    Returns (s, converged) (arrays, or scalars for scalar input). A secant step
-    approximates Newton's step on log f, which moves away from poles of f.
-    Steps are limited to half the distance of the start from the origin
-    (plus |s1 - s0|), so that a bad start cannot send an iterate to
-    frequencies far outside the band.
+    ``f(s, idx)`` evaluates the function of the starts ``idx`` (indices into
+    the arrays) at the points s. Returns (s, converged) (arrays, or scalars
+    for scalar input). A secant step approximates Newton's step on log f,
+    which moves away from poles of f. Steps are limited to half the distance
+    of the start from the origin (plus |s1 - s0|), so that a bad start
+    cannot send an iterate to frequencies far outside the band.
     """
     scalar = np.ndim(s0) == 0
     s0 = np.atleast_1d(np.asarray(s0, dtype=complex)).copy()
     s1 = np.atleast_1d(np.asarray(s1, dtype=complex)).copy()
-    f0, f1 = f(s0), f(s1)
+    everything = np.arange(s0.size)
+    f0, f1 = f(s0, everything), f(s1, everything)
     start = s1.copy()
     done = np.zeros(s0.shape, bool)
     for _ in range(maxit):
@@ -219,7 +247,7 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60):
         step[big] *= limit[big] / np.abs(step[big])
         s2 = s1[act] + step
         s0[act], f0[act] = s1[act], f1[act]
-        s1[act], f1[act] = s2, f(s2)
+        s1[act], f1[act] = s2, f(s2, everything[act])
         conv = np.abs(s1 - s0) <= tol * np.maximum(np.abs(s1), 1e-300)
         done |= act & conv
     # not reaching tol can be round-off in f: accepted when the last step was below 1e-9
@@ -227,6 +255,11 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60):
     if scalar:
         return s1[0], bool(ok[0])
     return s1, ok
+
+
+def _plain(fun):
+    """A function of s alone as an indexed function for :func:`_secant` / :func:`_illinois`."""
+    return lambda s, idx: fun(s)
 
 
 def _clusters(crossing, touching, rtol=1e-7):
@@ -242,7 +275,10 @@ def _clusters(crossing, touching, rtol=1e-7):
 
 
 def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
-    """Vectorised Illinois (modified regula falsi) refinement of brackets [a, b] of real g."""
+    """Vectorised Illinois (modified regula falsi) refinement of brackets [a, b] of real g.
+
+    ``g(x, idx)`` evaluates the functions of the brackets ``idx`` at x.
+    """
     a, b, fa, fb = (np.array(v, dtype=float) for v in (a, b, fa, fb))
     done = np.zeros(a.shape, bool)
     for _ in range(maxit):
@@ -254,7 +290,7 @@ def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
         # off-centre bisection: the scan grid is symmetric about the poles, whose exact
         # position must never be evaluated (A is infinite there)
         c = np.where((c > lo) & (c < hi), c, lo + 0.4472 * (hi - lo))
-        fc = g(c)
+        fc = g(c, np.nonzero(act)[0])
         aa, bb, ffa, ffb = a[act], b[act], fa[act], fb[act]
         flip = fc * ffb < 0
         aa = np.where(flip, bb, aa)
@@ -263,6 +299,60 @@ def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
         a[act], b[act], fa[act], fb[act] = aa, bb, ffa, ffb
         done[act] = (np.abs(bb - aa) <= xtol * np.abs(bb)) | (fc == 0)
     return b
+
+
+def _touching(g, x, f, maxit=40):
+    """Zeros of real g that touch the axis without a sign change (double roots).
+
+    Successive parabolic interpolation, vectorised over candidates: each row
+    of x (k, 3) is a triple x0 < x1 < x2 of a local minimum of |g| with
+    g(x0), g(x1), g(x2) of one sign (f, shape (k, 3)); ``g(x, idx)``
+    evaluates candidates idx. Returns, per candidate, the minimiser if g
+    vanishes there to 1e-9 of the triple's outer values, else NaN; and the
+    brackets (candidate, a, b, g(a), g(b)) of pairs of sign changes found
+    inside a triple (two close simple roots the scan did not separate).
+    """
+    brackets = []
+    x, f = np.array(x, dtype=float), np.array(f, dtype=float)
+    k = x.shape[0]
+    scale = np.minimum(np.abs(f[:, 0]), np.abs(f[:, 2]))
+    out = np.full(k, np.nan)
+    act = np.ones(k, bool)
+    for _ in range(maxit):
+        idx = np.nonzero(act)[0]
+        if not idx.size:
+            break
+        x0, x1, x2 = x[idx].T
+        f0, f1, f2 = f[idx].T
+        num = (x1 - x0) ** 2 * (f1 - f2) - (x1 - x2) ** 2 * (f1 - f0)
+        den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            xv = x1 - 0.5 * num / den
+        # outside the triple or too close to x1: a golden step into the larger side
+        wide = np.where(x2 - x1 > x1 - x0, x2, x0)
+        bad = ~np.isfinite(xv) | (xv <= x0) | (xv >= x2) | (np.abs(xv - x1) < 1e-3 * np.abs(wide - x1))
+        xv = np.where(bad, x1 + 0.381966 * (wide - x1), xv)
+        fv = g(xv, idx)
+        hit = np.abs(fv) <= 1e-9 * scale[idx]
+        out[idx[hit]] = xv[hit]
+        # keep the triple around the smallest |g|
+        better = (np.abs(fv) < np.abs(f1)) & (fv * f1 > 0)
+        right = xv > x1
+        nx0 = np.where(better, np.where(right, x1, x0), np.where(right, x0, xv))
+        nx1 = np.where(better, xv, x1)
+        nx2 = np.where(better, np.where(right, x2, x1), np.where(right, xv, x2))
+        nf0 = np.where(better, np.where(right, f1, f0), np.where(right, f0, fv))
+        nf1 = np.where(better, fv, f1)
+        nf2 = np.where(better, np.where(right, f2, f1), np.where(right, fv, f2))
+        crossed = (fv * f1 <= 0) & ~hit
+        for j in np.nonzero(crossed)[0]:  # two sign changes: one on each side of xv
+            outer, fo = (x2[j], f2[j]) if right[j] else (x0[j], f0[j])
+            brackets += [(idx[j], x1[j], xv[j], f1[j], fv[j]), (idx[j], xv[j], outer, fv[j], fo)]
+        x[idx] = np.stack([nx0, nx1, nx2], axis=1)
+        f[idx] = np.stack([nf0, nf1, nf2], axis=1)
+        conv = (nx2 - nx0) <= 1e-12 * np.abs(nx1)
+        act[idx[hit | crossed | conv]] = False
+    return out, brackets
 
 
 def _transverse_share(v, model) -> float:
@@ -319,13 +409,14 @@ class RootFinder:
         self.system = system
         self.W = system.spin_rate
         self.undamped = ImpedanceModel(system, damping_scale=0.0)
+        self.damped = ImpedanceModel(system)
         self.damped_any = any(r.damping > 0 for r in system.rods)
         self.blocks = decoupled_blocks(self.undamped)
         self.root_blocks = []
-        self.decoupled = decoupled_frequencies(system)
+        self.decoupled = decoupled_frequencies(system, model=self.undamped)
         self.poles = sorted(f for d in self.decoupled for f in d["frequencies"])
-        self._damped_poles = None
-        J = system.mass_properties.inertia
+        self._pole_array = np.array(self.poles, dtype=float)
+        self._damped_pole_cache = {}
         wr = self.rigid_nutation_frequency()
         self.max_frequency = float(max_frequency) if max_frequency else float(
             max(3.0 * self.W, 2.0 * abs(wr)))
@@ -344,92 +435,130 @@ class RootFinder:
 
     # -- undamped roots ---------------------------------------------------------------
 
-    def _real_function(self, D, omega, on_axis=True):
-        poles = np.array(self.poles)
-        s = 1j * omega if on_axis else omega + 0j
-        with np.errstate(divide="ignore", invalid="ignore"):
-            v = D(s) * (_phase(D.n, len(D.divided)) if on_axis else 1.0)
+    def _real_values(self, v, s, which, on_axis):
+        """The real scan function of the undamped blocks from D values v at s (1-d arrays).
+
+        D(j omega) times its constant phase, times prod (1 - omega^2/omega_p^2) over
+        all poles: continuous through the poles. ``which``: block index per point.
+        """
+        phase = np.array([_phase(D.n, len(D.divided)) for D in self._dets.D])[which]
+        v = v * np.where(on_axis, phase, 1.0)
         w2 = -(s * s).real
-        fac = np.prod((poles[None, :] ** 2 - np.atleast_1d(w2)[:, None]) / poles[None, :] ** 2, axis=1) \
-            if len(poles) else 1.0
-        f = (v * fac).real
+        poles = self._pole_array
+        fac = np.prod((poles[None, :] ** 2 - w2[:, None]) / poles[None, :] ** 2, axis=1) if poles.size else 1.0
         # exactly at a pole D is infinite; the pole factors make f vanish there when the pole
         # list counts the pole more often than this block's determinant has it (such a zero is
         # an uncoupled rod mode, dropped by the caller), and only then is a pole approached
-        f = np.where(np.isfinite(v), f, 0.0)
-        return f, v
+        return np.where(np.isfinite(v), (v * fac).real, 0.0)
 
     def undamped_roots(self):
-        """Roots of the undamped system (list of complex); ``self.root_blocks`` their blocks."""
+        """Roots of the undamped system (list of complex); ``self.root_blocks`` their blocks.
+
+        The scan grids (imaginary axis, refined around every pole, and the
+        real axis) are evaluated once for all decoupled blocks; brackets and
+        touching candidates of all blocks are refined together.
+        """
+        self._dets = _BlockDeterminants(self.undamped, self.blocks)
+        nb = len(self.blocks)
+        brackets, triples = [], []
+        for on_axis in (True, False):
+            grid = _band_grid(self.poles if on_axis else [], self.max_frequency)
+            if not grid.size:
+                continue
+            s = 1j * grid if on_axis else grid + 0j
+            A = self.undamped.active(s)
+            for bi, D in enumerate(self._dets.D):
+                with np.errstate(divide="ignore", invalid="ignore"):
+                    raw = D.from_matrix(s, A)
+                f = self._real_values(raw, s, np.full(s.size, bi), on_axis)
+                if on_axis:
+                    self._check_real(raw, grid)
+                for i in np.nonzero(f[:-1] * f[1:] < 0)[0]:
+                    brackets.append((bi, on_axis, grid[i], grid[i + 1], f[i], f[i + 1]))
+                # double roots (degenerate pairs of symmetric craft) touch zero without a sign
+                # change: local minima of |f|, refined, that reach zero count twice
+                a = np.abs(f)
+                mins = np.nonzero((a[1:-1] < a[:-2]) & (a[1:-1] < a[2:]) & (f[:-2] * f[2:] > 0))[0] + 1
+                for i in mins:
+                    triples.append((bi, on_axis, grid[i - 1:i + 2], f[i - 1:i + 2]))
+
+        def g_of(items):
+            blk = np.array([it[0] for it in items], dtype=int)
+            axis = np.array([it[1] for it in items], dtype=bool)
+
+            def g(x, idx):
+                s = np.where(axis[idx], 1j * x, x + 0j)
+                return self._real_values(self._dets(s, blk[idx]), s, blk[idx], axis[idx])
+            return g
+
+        touching = []
+        if triples:
+            pts, extra = _touching(g_of(triples), [t[2] for t in triples], [t[3] for t in triples])
+            touching = [(triples[i][0], triples[i][1], x) for i, x in enumerate(pts) if np.isfinite(x)]
+            brackets += [(triples[j][0], triples[j][1], a, b, fa, fb) for j, a, b, fa, fb in extra]
+        crossing = []
+        if brackets:
+            xs = _illinois(g_of(brackets), [b[2] for b in brackets], [b[3] for b in brackets],
+                           [b[4] for b in brackets], [b[5] for b in brackets])
+            crossing = [(b[0], b[1], x) for b, x in zip(brackets, xs)]
         out, blocks = [], []
-        for block in self.blocks:
-            roots = self._undamped_block_roots(CharacteristicFunction(self.undamped, block=block))
-            out += roots
-            blocks += [block] * len(roots)
+        for bi in range(nb):
+            for on_axis in (True, False):
+                # a double root split by round-off gives two sign changes and may also be seen
+                # touching: cluster, and count a touching cluster twice
+                cr = [x for b, ax, x in crossing if b == bi and ax == on_axis]
+                to = [x for b, ax, x in touching if b == bi and ax == on_axis]
+                for x, mult in _clusters(cr, to):
+                    if on_axis and np.any(np.abs(x - self._pole_array) <= 1e-9 * x):
+                        continue  # an uncoupled rod mode cancelling a repeated pole
+                    out += [1j * x if on_axis else x + 0j] * mult
+                    blocks += [self.blocks[bi]] * mult
         order = np.argsort([abs(r) for r in out], kind="stable")
         self.root_blocks = [blocks[i] for i in order]
         return [out[i] for i in order]
 
-    def _undamped_block_roots(self, D):
-        out = []
-        for on_axis in (True, False):
-            grid = _band_grid(self.poles if on_axis else [], self.max_frequency)
-            f, raw = self._real_function(D, grid, on_axis)
-            if on_axis and len(grid):
-                # real up to round-off, which grows next to the poles (A is huge there)
-                far = np.ones(grid.size, bool)
-                for p in self.poles:
-                    far &= np.abs(grid - p) > 1e-6 * p
-                ratio = np.abs(raw.imag[far]) / np.maximum(np.abs(raw[far]), 1e-300)
-                if ratio.size and ratio.max() > 1e-7:
-                    raise NumericalError("det A(j omega) of the undamped system is not real: "
-                                         f"{ratio.max():.2e} relative at {grid[far][np.argmax(ratio)]:.6g} rad/s")
-            real_f = lambda w: self._real_function(D, np.atleast_1d(w), on_axis)[0]
-            found, touching = [], []
-            sign_change = np.nonzero(f[:-1] * f[1:] < 0)[0]
-            if sign_change.size:
-                found += list(_illinois(real_f, grid[sign_change], grid[sign_change + 1],
-                                        f[sign_change], f[sign_change + 1]))
-            # double roots (degenerate pairs of symmetric craft) touch zero without a sign
-            # change: local minima of |f| that refine to zero count twice
-            a = np.abs(f)
-            mins = np.nonzero((a[1:-1] < a[:-2]) & (a[1:-1] < a[2:]) & (f[:-2] * f[2:] > 0))[0] + 1
-            for i in mins:
-                res = scipy.optimize.minimize_scalar(lambda w: abs(real_f(w)[0]), bounds=(grid[i - 1], grid[i + 1]),
-                                                     method="bounded", options={"xatol": 1e-14 * grid[i]})
-                x = float(res.x)
-                if grid[i - 1] < x < grid[i + 1] and abs(real_f(x)[0]) <= 1e-9 * min(a[i - 1], a[i + 1]):
-                    touching.append(x)
-            # a double root split by round-off gives two sign changes and may also be seen
-            # touching: cluster, and count a touching cluster twice
-            for x, mult in _clusters(found, touching):
-                if on_axis and any(abs(x - p) <= 1e-9 * p for p in self.poles):
-                    continue  # an uncoupled rod mode cancelling a repeated pole
-                out += [1j * x if on_axis else x + 0j] * mult
-        return out
+    def _check_real(self, raw, grid):
+        """det A(j omega) of the undamped system must be real up to its phase (round-off)."""
+        far = np.ones(grid.size, bool)
+        for p in self.poles:
+            far &= np.abs(grid - p) > 1e-6 * p
+        ok = far & np.isfinite(raw)
+        ratio = np.abs(raw.imag[ok]) / np.maximum(np.abs(raw[ok]), 1e-300)
+        if ratio.size and ratio.max() > 1e-7:
+            raise NumericalError("det A(j omega) of the undamped system is not real: "
+                                 f"{ratio.max():.2e} relative at {grid[ok][np.argmax(ratio)]:.6g} rad/s")
 
     # -- continuation ----------------------------------------------------------------------
 
+    def _pole_table(self):
+        """(undamped frequency, rod index in model._rods, plane) of every decoupled frequency."""
+        table = []
+        for entry, (rod_i, _) in zip(self._decoupled_by_rod(), enumerate(self.damped._rods)):
+            for plane, freqs in entry:
+                table += [(f, rod_i, plane) for f in freqs]
+        return table
+
+    def _damped_pole(self, wp, rod_i, plane):
+        """The damped decoupled root s (rad/s, Im >= 0) of an undamped decoupled frequency wp."""
+        key = (wp, rod_i, plane)
+        if key in self._damped_pole_cache:
+            return self._damped_pole_cache[key]
+        kind, fr, solver, _, _ = self.damped._rods[rod_i]
+        if kind == RADIAL:
+            sp = self.W * solver.damped_pole(wp / self.W, plane)
+        else:
+            rod = fr.rod
+            wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
+                rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+            cands = [c for w in wn for c in damped_axial_poles(w, self.W, rod.damping)]
+            c = min(cands, key=lambda z: abs(complex(z.real, abs(z.imag)) - 1j * wp))
+            sp = complex(c.real, abs(c.imag))
+        self._damped_pole_cache[key] = sp
+        return sp
+
     def damped_poles(self):
         """Pairs (undamped frequency, damped root s) of the decoupled rod frequencies (rad/s)."""
-        if self._damped_poles is not None:
-            return self._damped_poles
-        pairs = []
-        model = ImpedanceModel(self.system)
-        for entry, (kind, fr, solver, _, _) in zip(self._decoupled_by_rod(), model._rods):
-            for plane, freqs in entry:
-                if kind == RADIAL:
-                    pairs += [(f, self.W * solver.damped_pole(f / self.W, plane)) for f in freqs]
-                else:
-                    rod = fr.rod
-                    wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
-                        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
-                    cands = [c for w in wn for c in damped_axial_poles(w, self.W, rod.damping)]
-                    for f in freqs:
-                        c = min(cands, key=lambda z: abs(complex(z.real, abs(z.imag)) - 1j * f))
-                        pairs.append((f, complex(c.real, abs(c.imag))))
-        self._damped_poles = pairs
-        return pairs
+        return [(wp, self._damped_pole(wp, i, plane)) for wp, i, plane in self._pole_table()]
 
     def _decoupled_by_rod(self):
         by_rod = {}
@@ -448,20 +577,23 @@ class RootFinder:
         """Continue an undamped root lying close to a pole: the pole is factored out of D."""
         undampedD = CharacteristicFunction(self.undamped, block=block)
         # the nearest decoupled frequency that is a pole of this block's determinant (a
-        # block sees only some rod planes: the c3 block, e.g., only meridian modes)
-        for wp, sp in sorted(set(self.damped_poles()), key=lambda q: abs(1j * q[0] - r)):
-            if abs(1j * wp - r) > 0.02 * abs(r):
-                return None, False
+        # block sees only some rod planes: the c3 block, e.g., only meridian modes); the
+        # damped poles are computed only for the frequencies this close to the root
+        near = sorted({(wp, i, plane) for wp, i, plane in self._pole_table() if abs(1j * wp - r) <= 0.02 * abs(r)},
+                      key=lambda q: abs(1j * q[0] - r))
+        for wp, i, plane in near:
             k = self._pole_order(undampedD, wp, -1.0 if r.imag > wp else 1.0)
             if k >= 1:
+                sp = self._damped_pole(wp, i, plane)
                 break
         else:
             return None, False
         # 1. one solve at full damping with the exact damped pole factored out, from the
         #    damped pole shifted as the undamped root is shifted from its pole
-        full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0), block=block)
+        full = CharacteristicFunction(self.damped, block=block)
         guess = sp + (r - 1j * wp)
-        x, ok = _secant(lambda z: full(z) * ((z - sp) / self.W) ** k, guess, guess + 1e-3 * (r - 1j * wp))
+        x, ok = _secant(_plain(lambda z: full(z) * ((z - sp) / self.W) ** k), guess,
+                        guess + 1e-3 * (r - 1j * wp))
         if ok and abs(x - sp) > 1e-3 * abs(r - 1j * wp) and abs(x - guess) <= 0.5 * abs(sp - 1j * wp) + abs(r - 1j * wp):
             return x, True
         # 2. continue in the damping scale alpha, the damped pole following alpha linearly
@@ -472,7 +604,7 @@ class RootFinder:
             D = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=alpha), block=block)
             sp_a = 1j * wp + alpha * (sp - 1j * wp)
 
-            def Dp(z, D=D, sp_a=sp_a):
+            def Dp(z, idx, D=D, sp_a=sp_a):
                 return D(z) * ((z - sp_a) / self.W) ** k
 
             x, ok = _secant(Dp, x, x + 1e-3 * (r - 1j * wp))
@@ -491,25 +623,20 @@ class RootFinder:
 
         ``blocks``: the decoupled block of each root (the damping keeps the
         symmetry, so each root is followed on its block's determinant). One
-        secant solve at full damping first (light damping moves roots
-        little), accepted where it moves less than a quarter of the distance
-        to the nearest other root or pole; the others are stepped up in
-        damping. Roots within 2% of a pole are continued with the (damped)
-        pole factored out.
+        secant solve at full damping first, for the roots of all blocks
+        together (light damping moves roots little), accepted where it moves
+        less than a quarter of the distance to the nearest other root or pole;
+        the others are stepped up in damping. Roots within 2% of a pole are
+        continued with the (damped) pole factored out.
         """
         s0 = np.atleast_1d(np.asarray(s_undamped, dtype=complex))
         if blocks is None:
-            blocks = [None] * s0.size
+            blocks = [tuple(self.undamped.dofs)] * s0.size
         if not self.damped_any or not s0.size:
             return s0, np.ones(s0.shape, bool)
-        out, okk = np.empty_like(s0), np.zeros(s0.shape, bool)
-        for block in set(blocks):
-            sel = np.array([b == block for b in blocks])
-            out[sel], okk[sel] = self._continue_block(s0[sel], s0, block, steps)
-        return out, okk
-
-    def _continue_block(self, s0, all_roots, block, steps):
-        poles = np.asarray(self.poles, dtype=float)
+        block_list = sorted(set(blocks))
+        which = np.array([block_list.index(b) for b in blocks], dtype=int)
+        poles = self._pole_array
         if poles.size:
             dpole = np.min(np.abs(s0[:, None] - 1j * poles[None, :]), axis=1)
             near = (dpole < 0.02 * np.abs(s0)) & (np.abs(s0.real) == 0)
@@ -517,48 +644,51 @@ class RootFinder:
             near = np.zeros(s0.shape, bool)
         out, ok = np.empty_like(s0), np.zeros(s0.shape, bool)
         for i in np.nonzero(near)[0]:
-            x, xok = self._near_pole(s0[i], block)
+            x, xok = self._near_pole(s0[i], blocks[i])
             if x is None:
                 near[i] = False  # no pole of this block nearby: the regular path
             else:
                 out[i], ok[i] = x, xok
-        far = ~near
-        if not far.any():
+        far = np.nonzero(~near)[0]
+        if not far.size:
             return out, ok
-        t0 = s0[far]
+        t0, wf = s0[far], which[far]
         # a root may move by at most a quarter of its distance to the nearest other root
         # (undamped roots and poles) in one solve, or it may have jumped to a neighbour
-        others = np.concatenate([all_roots, 1j * poles])
+        others = np.concatenate([s0, 1j * poles])
         # (a double root's partner, within 1e-8, moves with it and does not count)
         sep = np.array([np.min(np.abs(others[np.abs(others - x) > 1e-8 * abs(x)] - x), initial=abs(x))
                         for x in t0])
         sep = np.maximum(sep, 1e-6 * self.W)
-        full = CharacteristicFunction(ImpedanceModel(self.system, damping_scale=1.0), block=block)
-        t, tok = _secant(full, t0, t0 * (1 + 1e-6) + 1e-9 * self.W)
+        full = _BlockDeterminants(self.damped, block_list)
+        t, tok = _secant(lambda z, idx: full(z, wf[idx]), t0, t0 * (1 + 1e-6) + 1e-9 * self.W)
         good = tok & (np.abs(t - t0) <= 0.25 * sep)
         n_steps = steps
         while not good.all():
-            u = t0[~good]
+            bad = np.nonzero(~good)[0]
+            u = t0[bad]
             moved_ok = np.ones(u.shape, bool)
             for alpha in np.linspace(0, 1, n_steps + 1)[1:]:
-                D = full if alpha == 1 else CharacteristicFunction(
-                    ImpedanceModel(self.system, damping_scale=alpha), block=block)
-                u1, uok = _secant(D, u, u * (1 + 1e-6) + 1e-9 * self.W)
-                moved_ok &= np.abs(u1 - u) <= 0.25 * sep[~good]
+                D = full if alpha == 1 else _BlockDeterminants(
+                    ImpedanceModel(self.system, damping_scale=alpha), block_list)
+                u1, uok = _secant(lambda z, idx, D=D: D(z, wf[bad][idx]), u, u * (1 + 1e-6) + 1e-9 * self.W)
+                moved_ok &= np.abs(u1 - u) <= 0.25 * sep[bad]
                 u = u1
-            t[~good], tok[~good] = u, uok
+            t[bad], tok[bad] = u, uok
             if moved_ok.all() or n_steps >= 256:
                 break
             n_steps *= 4
         out[far], ok[far] = t, tok
         return out, ok
 
-    def nutation_root(self, steps=16):
+    def nutation_root(self, steps=4):
         """Continue the rigid-body nutation root in the elastic scale 0 -> 1 (undamped).
 
-        The rods' elastic parts are switched on gradually (poles stay fixed).
-        A step is accepted when the secant solve converges, the root moves by
-        less than 30% of its modulus and the mode stays a transverse rotation
+        The rods' elastic parts are switched on gradually (poles stay fixed),
+        from steps of 1/``steps`` with a linear predictor; intermediate roots
+        are solved to 1e-10, the last one to 1e-14. A step is accepted when
+        the secant solve converges, the root moves by less than 30% of its
+        modulus from the prediction and the mode stays a transverse rotation
         of the hub (share >= 5%: not a spin-rate, axial or translation mode of
         a decoupled subsystem crossing its path); otherwise the step is halved.
         """
@@ -574,7 +704,8 @@ class RootFinder:
             # decoupled subsystem (there the secant alone may take either branch)
             guess = s if g_prev is None else s + (s - s_prev) * (g1 - g) / (g - g_prev)
             D = CharacteristicFunction(self.undamped, elastic_scale=g1)
-            s1, ok = _secant(D, guess, guess * (1 + 1e-6) + 1e-9j * self.W)
+            s1, ok = _secant(_plain(D), guess, guess * (1 + 1e-6) + 1e-9j * self.W,
+                             tol=1e-14 if g1 == 1.0 else 1e-10)
             if ok and abs(s1 - guess) <= 0.3 * max(abs(s), 1e-3 * self.W):
                 ok = hub_null_vector(s1, _Scaled(self.undamped, g1))[1] >= 0.05
             if ok:
@@ -643,7 +774,7 @@ class RootFinder:
         result.sort(key=lambda r: (r.s.imag, r.s.real))
         nut = next(r for r in result if r.kind == "nutation")
         mode = NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
-                            direction=nutation_direction(nut.s, ImpedanceModel(self.system)))
+                            direction=nutation_direction(nut.s, self.damped))
         return FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
                                max_frequency=self.max_frequency)
 

@@ -168,3 +168,25 @@ def test_unresolvable_cable_limit_is_refused_not_answered():
 
     with pytest.raises(NumericalError, match="boundary layer"):
         RadialRodSolver(MIN_EPSILON * 1e-4, 0.05, 0.0).z_integrals(0.0)
+
+
+@pytest.mark.parametrize("eps,rho,beta", [(0.0853, 0.16, 0.16), (1e-3, 0.1, 0.0), (2.0, 0.0, 1.5)])
+def test_schur_batch_solution_equals_one_lu_per_point(eps, rho, beta, monkeypatch):
+    # self-consistency: the batched undamped path (one Schur factorisation of M^-1 R) gives
+    # the deflection integrals of the direct solves, on and off the imaginary axis and in
+    # both planes; only next to a pole (a decoupled frequency) do both lose digits
+    import spinstab.impedance.radial as radial
+
+    p = np.concatenate([1j * np.linspace(0.01, 6.0, 200), np.linspace(0.01, 6.0, 50), [0.3 + 0.4j]])
+    batched = RadialRodSolver(eps, rho, beta).z_integrals(p)
+    monkeypatch.setattr(radial, "SCHUR_MIN_POINTS", 10 ** 9)
+    direct = RadialRodSolver(eps, rho, beta).z_integrals(p)
+    poles = np.concatenate([RadialRodSolver(eps, rho, beta).decoupled(plane, 6)
+                            for plane in ("meridian", "equatorial")])
+    off = np.min(np.abs(np.abs(p)[:, None] - poles[None, :]), axis=1) > 1e-2 * np.abs(p) + 1e-3
+    rel = np.abs(batched - direct).max(axis=1) / np.abs(direct).max(axis=1)
+    assert off.sum() > 200
+    # measured: max 1.4e-12, median <= 2.6e-14; the direct solves themselves differ by up to
+    # 1e-12 between n and 2n coefficients at these points (round-off, not resolution)
+    assert rel[off].max() < 5e-12
+    assert np.median(rel) < 1e-13
