@@ -10,10 +10,17 @@ axial rod``. Along a parameter path it can change where
   not a root of the margin).
 
 Both functions are scanned on a grid, sign changes are bracketed and refined
-with Brent's method to ``rtol`` (relative in the parameter); a margin sign
-change that refines onto a pole (|margin| growing instead of vanishing) is not
-a root. The verdict is then evaluated inside every sub-interval and only the
-points where it changes are reported.
+with Brent's method to ``rtol`` (relative in the parameter), reusing the
+scan's values; a margin sign change that refines onto a pole (|margin| growing
+instead of vanishing) is not a root. The poles at ``eps lambda_1^4 = 1`` are
+the refined zeros of the second function: across a scan interval holding one
+the margin's sign change is the pole's, and only the pole's subcritical side
+is searched for a root (one margin evaluation next to the pole, compared with
+that side's scan point). Where an axial rod is supercritical the verdict is
+unstable whatever the margin, which is neither computed nor refined there. The
+verdict is then taken inside every sub-interval (from the scan points inside
+it, when they agree, else evaluated at its middle) and only the points where
+it changes are reported.
 """
 
 from __future__ import annotations
@@ -93,58 +100,130 @@ def critical_values(system, path: str, lo: float, hi: float, points: int = 41,
     ------
     ConfigError
         For a bad path or a range that makes the system invalid.
+
+    Notes
+    -----
+    Every function value is computed once. A sign change must be seen by the
+    scan; a pole of K and a root of the margin in one scan interval are told
+    apart (see the module docstring). With the default margin the verdict of
+    a sub-interval is read off the scan points inside it (stability() at its
+    middle when there are none, or they disagree); with ``margin_function``
+    it is stability() at the middle.
     """
     if not (np.isfinite(lo) and np.isfinite(hi)) or not lo < hi:
         raise ConfigError("--range", f"needs LO < HI, both finite; got {lo!r}, {hi!r}")
     get_parameter(system, path)  # validates the path
     margin = margin_function or _margin
 
+    systems = {}
+
     def at(x):
-        return set_parameter(system, path, x)
+        s = systems.get(x)
+        if s is None:
+            s = systems[x] = set_parameter(system, path, x)
+        return s
+
+    def cached(fun):
+        values = {}
+
+        def f(x):
+            v = values.get(x)
+            if v is None:
+                v = values[x] = fun(at(x))
+            return v
+        return f
+
+    margin_at, supercritical_at = cached(margin), cached(_supercritical_function)
 
     if lo > 0 and hi / lo > 10:
         grid = np.geomspace(lo, hi, points)
     else:
         grid = np.linspace(lo, hi, points)
-    systems = [at(x) for x in grid]
-    m_vals = np.array([margin(s) for s in systems])
-    c_vals = np.array([_supercritical_function(s) for s in systems])
-    if not np.all(np.isfinite(m_vals)):
+    grid = grid.tolist()
+    for x in grid:  # a range that makes the system invalid fails before any margin is computed
+        at(x)
+    c_vals = np.array([supercritical_at(x) for x in grid])
+    # where an axial rod is supercritical the verdict is unstable whatever the margin: not computed
+    m_vals = np.array([np.nan if c < 0 else margin_at(x) for x, c in zip(grid, c_vals)])
+    if not np.all(np.isfinite(m_vals[~(c_vals < 0)])):
         raise NumericalError(f"margin not finite on the scan of {path} (values {m_vals})")
 
+    def refine(fun, a, b):
+        return scipy.optimize.brentq(fun, a, b, xtol=rtol * abs(b) + 1e-300, rtol=max(rtol, 4e-16), maxiter=200)
+
+    def margin_root(a, b, fa, fb):
+        """The root of the margin in [a, b] (fa fb < 0), None for a pole of K."""
+        try:
+            x = refine(margin_at, a, b)
+        except NumericalError:
+            # brent closed in on a pole of K (a supercritical axial rod), where
+            # A(0) is ill-conditioned: a pole, not a root of the margin
+            return None
+        # a pole of K (supercritical axial rod) also changes the sign: there the
+        # margin is large, at a root it is ~ 0
+        if abs(margin_at(x)) > 1e-6 * max(abs(fa), abs(fb)):
+            return None
+        return x
+
     candidates = []
-    for fun, vals, is_margin in ((lambda x: margin(at(x)), m_vals, True),
-                                 (lambda x: _supercritical_function(at(x)), c_vals, False)):
-        if not np.all(np.isfinite(vals)):
-            continue
-        for a, b, fa, fb in zip(grid[:-1], grid[1:], vals[:-1], vals[1:]):
+    poles = []  # (scan interval, x) where an axial rod reaches eps lambda_1^4 = 1
+    if np.all(np.isfinite(c_vals)):
+        for k, (a, b, fa, fb) in enumerate(zip(grid[:-1], grid[1:], c_vals[:-1], c_vals[1:])):
             if fa == 0.0:
                 candidates.append(a)
-                continue
-            if fa * fb < 0:
-                try:
-                    x = scipy.optimize.brentq(fun, a, b, xtol=rtol * abs(b) + 1e-300, rtol=max(rtol, 4e-16),
-                                              maxiter=200)
-                except NumericalError:
-                    if is_margin:
-                        # brent closed in on a pole of K (a supercritical axial rod), where
-                        # A(0) is ill-conditioned: a pole, not a root of the margin
-                        continue
-                    raise
-                if is_margin:
-                    # a pole of K (supercritical axial rod) also changes the sign: there the
-                    # margin is large, at a root it is ~ 0
-                    scale = max(abs(fa), abs(fb))
-                    if abs(fun(x)) > 1e-6 * scale:
-                        continue
+            elif fa * fb < 0:
+                x = refine(supercritical_at, a, b)
                 candidates.append(x)
+                poles.append((k, x))
+    for a, b, fa, fb in zip(grid[:-1], grid[1:], m_vals[:-1], m_vals[1:]):
+        if fa == 0.0:
+            candidates.append(a)
+        elif fa * fb < 0:  # (not across a pole: the margin is nan on its supercritical side)
+            x = margin_root(a, b, fa, fb)
+            if x is not None:
+                candidates.append(x)
+    for k, x_pole in poles:
+        # K passes through infinity at x_pole, which flips the margin's sign: a sign change of the
+        # margin across this scan interval is the pole's (the old Brent refinement closed in on
+        # it), and only a root on the subcritical side can change the verdict. It is there if the
+        # margin next to the pole and at that side's scan point differ in sign.
+        end = k + 1 if c_vals[k + 1] > 0 else k
+        x_end, m_end = grid[end], m_vals[end]
+        for t in (1e-6, 1e-3, 1e-1):
+            x_near = x_pole + t * (x_end - x_pole)
+            if not min(x_pole, x_end) < x_near < max(x_pole, x_end):
+                break
+            try:
+                if not supercritical_at(x_near) > 0:
+                    continue  # not clear of the pole yet (x_pole is known to rtol)
+                m_near = margin_at(x_near)
+            except NumericalError:  # A(0) still too ill-conditioned next to the pole
+                continue
+            if m_near == 0.0:
+                candidates.append(x_near)
+            elif m_near * m_end < 0:
+                a, b, fa, fb = (x_near, x_end, m_near, m_end) if x_near < x_end else (x_end, x_near, m_end, m_near)
+                x = margin_root(a, b, fa, fb)
+                if x is not None:
+                    candidates.append(x)
+            break
     candidates = sorted(set(candidates))
 
     def verdict(x):
         return stability(at(x)).stable
 
+    # stability(): margin > 0 and no axial rod at or beyond eps lambda_1^4 = 1, i.e. c > 0
+    scan_verdicts = (m_vals > 0) & (c_vals > 0) if margin_function is None and not np.isnan(c_vals).any() else None
+
+    def state(a, b):
+        if scan_verdicts is not None:
+            inside = {bool(v) for x, v in zip(grid, scan_verdicts) if a < x < b}
+            if len(inside) == 1:
+                return inside.pop()
+        return verdict(0.5 * (a + b))
+
     edges = [lo] + candidates + [hi]
-    states = [verdict(0.5 * (a + b)) if b > a else None for a, b in zip(edges[:-1], edges[1:])]
+    states = [state(a, b) if b > a else None for a, b in zip(edges[:-1], edges[1:])]
     critical = [c for c, s0, s1 in zip(candidates, states[:-1], states[1:]) if s0 != s1]
     intervals = []
     for (a, b), st in zip(zip(edges[:-1], edges[1:]), states):

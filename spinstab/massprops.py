@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .system import MassProperties, System, rod_direction, rod_root_in_hub_frame
+from .system import MassProperties, System, hub_rod_geometry
 
 
 def point_inertia(mass: float, position) -> np.ndarray:
@@ -33,6 +33,17 @@ def line_inertia(mass: float, start, direction, length: float) -> np.ndarray:
     return point_inertia(mass, centre) + mass * length ** 2 / 12.0 * (np.eye(3) - np.outer(e, e))
 
 
+def _point_inertias(mass, position) -> np.ndarray:
+    """:func:`point_inertia` of n point masses, shapes (n,) and (n, 3) -> (n, 3, 3)."""
+    p = position
+    pp = p[:, None, :] @ p[:, :, None]  # p @ p, point by point, shape (n, 1, 1)
+    return mass[:, None, None] * (pp * _EYE - p[:, :, None] * p[:, None, :])
+
+
+_EYE = np.eye(3)
+_EYE.flags.writeable = False
+
+
 def composite_mass_properties(system: System) -> MassProperties:
     """Total mass, centre of mass and inertia tensor about it.
 
@@ -46,24 +57,48 @@ def composite_mass_properties(system: System) -> MassProperties:
         ``center_of_mass`` relative to the central body's centre of mass,
         ``inertia`` about the composite centre of mass.
     """
-    body = system.body
-    masses = [body.mass]
-    moments = [np.zeros(3)]
-    for rod in system.rods:
-        p0, e = rod_root_in_hub_frame(rod), rod_direction(rod)
-        masses += [rod.mass, rod.tip_mass]
-        moments += [rod.mass * (p0 + 0.5 * rod.length * e), rod.tip_mass * (p0 + rod.length * e)]
-    total = float(sum(masses))
-    c = np.sum(moments, axis=0) / total
+    return _composite(system.body, system.rods)[0]
 
-    J = np.diag(np.asarray(body.inertia, dtype=float)) + point_inertia(body.mass, -c)
-    for rod in system.rods:
-        p0, e = rod_root_in_hub_frame(rod) - c, rod_direction(rod)
-        J += line_inertia(rod.mass, p0, e, rod.length)
-        J += point_inertia(rod.tip_mass, p0 + rod.length * e)
+
+def _composite(body, rods):
+    """:class:`MassProperties` of a body with rods, and each rod's root about the composite centre.
+
+    Returns ``(mass_properties, roots, directions)``, the last two of shape
+    (n, 3) (roots relative to the composite centre of mass), all fresh arrays.
+    Vectorised over the rods, with the operations (and their order) of
+    :func:`line_inertia` and :func:`point_inertia` added rod by rod.
+    """
+    hub_roots, e = hub_rod_geometry(rods)
+    n = len(rods)
+    # the body, then each rod's line and tip mass, in the order they are added up
+    masses = [body.mass]
+    for rod in rods:
+        masses += [rod.mass, rod.tip_mass]
+    total = float(sum(masses))
+    masses = np.array(masses)
+    length = np.array([rod.length for rod in rods], dtype=float).reshape(n, 1)
+    half = 0.5 * length * e
+    full = length * e
+    points = np.zeros((2 * n + 1, 3))
+    points[1::2] = hub_roots + half
+    points[2::2] = hub_roots + full
+    c = np.add.reduce(masses[:, None] * points, axis=0) / total
+
+    p0 = hub_roots - c
+    points[0] = -c
+    points[1::2] = p0 + half
+    points[2::2] = p0 + full
+    terms = _point_inertias(masses, points)
+    terms[0] += np.diag(np.asarray(body.inertia, dtype=float))
+    terms[1::2] += (np.array([rod.mass * rod.length ** 2 / 12.0 for rod in rods]).reshape(n, 1, 1)
+                    * (_EYE - e[:, :, None] * e[:, None, :]))
+    J = np.add.reduce(terms, axis=0)
     J = 0.5 * (J + J.T)
     # Round-off from trigonometry (azimuths of 120 deg, say) is set to exact
     # zeros, so that symmetric craft print and compare as symmetric.
-    J[np.abs(J) < 1e-14 * np.max(np.abs(J))] = 0.0
-    c[np.abs(c) < 1e-14 * max(1.0, np.max(np.abs(c)))] = 0.0
-    return MassProperties(mass=total, center_of_mass=c, inertia=J)
+    aJ = np.abs(J)
+    J[aJ < 1e-14 * aJ.max()] = 0.0
+    ac = np.abs(c)
+    c[ac < 1e-14 * max(1.0, ac.max())] = 0.0
+    # the rod frames are about the cleaned centre (the inertia above about the computed one)
+    return MassProperties(mass=total, center_of_mass=c, inertia=J), hub_roots - c, e

@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import dataclasses
 import difflib
+import functools
 import re
 
 from .errors import ConfigError
@@ -49,6 +50,18 @@ def parse_path(path: str):
     or None; ``component`` the index into a vector field (body.inertia) or
     None.
     """
+    if type(path) is str:  # (a str subclass might hash differently: parsed every time)
+        return _parse_str(path)
+    return _parse(path)
+
+
+@functools.lru_cache(maxsize=256)
+def _parse_str(path: str):
+    # pure: scans set the same path again and again (errors are raised, never cached)
+    return _parse(path)
+
+
+def _parse(path):
     if not isinstance(path, str) or not path:
         _fail(str(path), "must be a non-empty string such as 'rods[0].bending_stiffness'")
     parts = path.split(".")

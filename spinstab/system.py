@@ -18,8 +18,10 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import struct
 from dataclasses import dataclass, field
 from functools import cached_property
+from typing import NamedTuple
 
 import numpy as np
 
@@ -37,9 +39,10 @@ GEOMETRY_RTOL = 1e-9
 
 
 def _number(key: str, value, *, positive=False, nonnegative=False) -> float:
-    if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
-        raise ConfigError(key, f"must be a number, got {type(value).__name__} {value!r}")
-    value = float(value)
+    if type(value) is not float:  # (a float is already one: the common case, checked fast)
+        if isinstance(value, bool) or not isinstance(value, (int, float, np.floating, np.integer)):
+            raise ConfigError(key, f"must be a number, got {type(value).__name__} {value!r}")
+        value = float(value)
     if not math.isfinite(value):
         raise ConfigError(key, f"must be finite, got {value}")
     if positive and not value > 0:
@@ -290,36 +293,26 @@ class System:
         return self.translation == "fixed"
 
     @cached_property
+    def _geometry(self) -> "_Geometry":
+        # computed (and validated) at construction; shared by systems with the same geometry
+        return _geometry(self.body, self.rods)
+
+    @cached_property
     def mass_properties(self) -> MassProperties:
         """Composite mass properties, see :class:`MassProperties`."""
-        from .massprops import composite_mass_properties
-
-        return composite_mass_properties(self)
+        g = self._geometry
+        return MassProperties(mass=g.mass, center_of_mass=g.center_of_mass.copy(), inertia=g.inertia.copy())
 
     @cached_property
     def rod_frames(self) -> tuple[RodFrame, ...]:
         """Each rod in Kulla's body frame, see :class:`RodFrame`."""
-        c = self.mass_properties.center_of_mass
-        frames = []
-        for i, rod in enumerate(self.rods):
-            p0 = rod_root_in_hub_frame(rod) - c
-            e = rod_direction(rod)
-            l, mu = rod.length, rod.mass_per_length
-            if rod.kind == RADIAL:
-                r = float(p0 @ e)
-                h = float(p0[2])
-                phi = math.radians(rod.azimuth_deg)
-                sign = 1
-            else:
-                sign = 1 if rod.direction == "+3" else -1
-                r = float(sign * p0[2])
-                h = 0.0
-                phi = 0.0
-            frames.append(RodFrame(
-                index=i, rod=rod, root_position=p0, direction=e, r=r, h=h, phi=phi, sign=sign,
-                epsilon=rod.bending_stiffness / (self.spin_rate ** 2 * mu * l ** 4),
-                rho=r / l, tip_mass_ratio=rod.tip_mass / (mu * l)))
-        return tuple(frames)
+        g = self._geometry
+        roots, directions = g.roots.copy(), g.directions.copy()
+        W2 = self.spin_rate ** 2
+        return tuple(
+            RodFrame(i, rod, roots[i], directions[i], r, h, phi, sign,
+                     rod.bending_stiffness / (W2 * rod.mass_per_length * rod.length ** 4), rho, beta)
+            for i, (rod, r, h, phi, sign, rho, beta) in enumerate(zip(self.rods, *g.frame_scalars)))
 
     def replace(self, **changes) -> "System":
         """A copy with some fields changed (validated again)."""
@@ -328,29 +321,109 @@ class System:
     # -- validation -------------------------------------------------------------
 
     def _check_equilibrium(self):
-        mp = self.mass_properties
-        J = mp.inertia
-        scale = max(np.abs(np.diag(J)))
-        for key, value in (("I13", J[0, 2]), ("I23", J[1, 2])):
-            if abs(value) > GEOMETRY_RTOL * scale:
-                raise ConfigError(
-                    "rods", f"axis 3 is not a principal axis of the composite body ({key} = {value:.6g} kg m^2, "
-                    f"principal moments of order {scale:.6g}): steady spin about axis 3 is not an "
-                    "equilibrium; arrange rod heights and azimuths symmetrically")
-        for fr in self.rod_frames:
-            p0, e = fr.root_position, fr.direction
-            if fr.rod.kind == RADIAL:
-                lateral = p0[:2] - (p0 @ e) * e[:2]
-                what = "does not point away from the composite spin axis"
-            else:
-                lateral = p0[:2]
-                what = "is not on the composite spin axis"
-            offset = float(np.hypot(*lateral))
-            if offset > GEOMETRY_RTOL * max(fr.rod.length, abs(fr.r), 1.0):
-                raise ConfigError(
-                    f"rods[{fr.index}]", f"{what}: the composite centre of mass lies {offset:.6g} m off its "
-                    "line, so the centrifugal field would bend it at steady spin and the straight "
-                    "rod is not an equilibrium")
+        self._geometry  # noqa: B018 (computing it validates it)
+
+
+class _Geometry(NamedTuple):
+    """What a system's mass properties and rod frames take from its body and rods.
+
+    Arrays are never handed out: :class:`System` copies them.
+    """
+
+    mass: float
+    center_of_mass: np.ndarray
+    inertia: np.ndarray
+    roots: np.ndarray        # (n, 3): root points about the composite centre of mass
+    directions: np.ndarray   # (n, 3)
+    frame_scalars: tuple     # (r, h, phi, sign, rho, tip_mass_ratio), one tuple each over the rods
+
+
+#: Validated geometry by the fields it depends on. It is a pure function of the body and of each
+#: rod's kind, direction, length, mass per length, root, azimuth, height and tip mass (not of EI,
+#: damping, rotors or the spin rate), so scans of those build it once. The numbers are keyed by
+#: their bits (0.0 and -0.0 differ), so a hit returns exactly what a computation would.
+_GEOMETRY_CACHE: dict = {}
+_GEOMETRY_CACHE_SIZE = 64
+_PACK_BODY = struct.Struct("4d").pack
+_PACK_ROD = struct.Struct("6d").pack
+
+
+def _geometry(body: Body, rods: tuple) -> _Geometry:
+    key = (type(body), _PACK_BODY(body.mass, *body.inertia),
+           tuple([(type(rod), rod.kind, rod.direction,
+                   _PACK_ROD(rod.length, rod.mass_per_length, rod.root, rod.azimuth_deg, rod.height, rod.tip_mass))
+                  for rod in rods]))
+    g = _GEOMETRY_CACHE.get(key)
+    if g is None:
+        g = _validated_geometry(body, rods)  # raises for an invalid geometry, which is not stored
+        while len(_GEOMETRY_CACHE) >= _GEOMETRY_CACHE_SIZE:
+            try:
+                del _GEOMETRY_CACHE[next(iter(_GEOMETRY_CACHE))]
+            except (KeyError, RuntimeError, StopIteration):  # another thread got there first
+                break
+        _GEOMETRY_CACHE[key] = g
+    return g
+
+
+def _validated_geometry(body: Body, rods: tuple) -> _Geometry:
+    """Composite mass properties and rod frames (but eps), with the equilibrium checks."""
+    from .massprops import _composite
+
+    mp, roots, directions = _composite(body, rods)
+    J = mp.inertia
+    scale = max(np.abs(np.diag(J)))
+    for key, value in (("I13", J[0, 2]), ("I23", J[1, 2])):
+        if abs(value) > GEOMETRY_RTOL * scale:
+            raise ConfigError(
+                "rods", f"axis 3 is not a principal axis of the composite body ({key} = {value:.6g} kg m^2, "
+                f"principal moments of order {scale:.6g}): steady spin about axis 3 is not an "
+                "equilibrium; arrange rod heights and azimuths symmetrically")
+    n = len(rods)
+    radial = [rod.kind == RADIAL for rod in rods]
+    along = (roots[:, None, :] @ directions[:, :, None])[:, 0, 0]  # p0 @ e, rod by rod
+    lateral = roots[:, :2] - np.where(np.array(radial, dtype=bool).reshape(n, 1),
+                                      along[:, None] * directions[:, :2], 0.0)
+    offsets = np.hypot(lateral[:, 0], lateral[:, 1]).tolist()
+    along, heights = along.tolist(), roots[:, 2].tolist()
+    r, h, phi, sign = [0.0] * n, [0.0] * n, [0.0] * n, [1] * n
+    for i, rod in enumerate(rods):
+        if radial[i]:
+            r[i] = along[i]
+            h[i] = heights[i]
+            phi[i] = math.radians(rod.azimuth_deg)
+            what = "does not point away from the composite spin axis"
+        else:
+            sign[i] = 1 if rod.direction == "+3" else -1
+            r[i] = sign[i] * heights[i]
+            what = "is not on the composite spin axis"
+        if offsets[i] > GEOMETRY_RTOL * max(rod.length, abs(r[i]), 1.0):
+            raise ConfigError(
+                f"rods[{i}]", f"{what}: the composite centre of mass lies {offsets[i]:.6g} m off its "
+                "line, so the centrifugal field would bend it at steady spin and the straight "
+                "rod is not an equilibrium")
+    rho = tuple(ri / rod.length for ri, rod in zip(r, rods))
+    beta = tuple(rod.tip_mass / (rod.mass_per_length * rod.length) for rod in rods)
+    return _Geometry(mp.mass, mp.center_of_mass, mp.inertia, roots, directions,
+                     (tuple(r), tuple(h), tuple(phi), tuple(sign), rho, beta))
+
+
+def hub_rod_geometry(rods) -> tuple[np.ndarray, np.ndarray]:
+    """Roots (relative to the central body's centre of mass) and unit directions of rods, m, shapes (n, 3).
+
+    Row i equals ``rod_root_in_hub_frame(rods[i])`` and ``rod_direction(rods[i])``.
+    """
+    roots, directions = [], []
+    for rod in rods:
+        if rod.kind == RADIAL:
+            phi = math.radians(rod.azimuth_deg)
+            c, s = math.cos(phi), math.sin(phi)
+            e = (0.0 if abs(c) < 1e-15 else c, 0.0 if abs(s) < 1e-15 else s, 0.0)
+            roots.append((rod.root * e[0] + 0.0, rod.root * e[1] + 0.0, rod.root * e[2] + rod.height))
+        else:
+            e = (0.0, 0.0, 1.0 if rod.direction == "+3" else -1.0)
+            roots.append((0.0, 0.0, rod.root))
+        directions.append(e)
+    return (np.array(roots, dtype=float).reshape(-1, 3), np.array(directions, dtype=float).reshape(-1, 3))
 
 
 def rod_direction(rod: Rod) -> np.ndarray:
