@@ -376,6 +376,23 @@ class RadialRodSolver:
                                  f"(eps = {self.epsilon:g}, tau W = {self.tau_w:g})")
         return complex(x)
 
+    def refine_pole(self, p0: complex, plane: str) -> tuple:
+        """The damped decoupled root p = s/W nearest a close estimate p0 (one secant solve).
+
+        For tracking a pole along a parameter sweep (the estimate extrapolated
+        from neighbouring parameter values). Returns (p, converged).
+        """
+        shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
+        n = max(self.coefficients_needed(2.0 ** np.ceil(np.log2(max(abs(p0), 1e-3))), shift), 48)
+        P, Q, R, _, _ = self._operators(n)
+
+        def matrix(p):
+            return self.epsilon * (1.0 + self.tau_w * p) * P + Q + (p * p - shift) * R
+
+        x, ok = _secant_zero(_reciprocal_response(matrix, n), complex(p0), complex(p0) * (1 + 1e-7),
+                             tol=1e-14, maxit=50)
+        return complex(x), ok
+
 
 def _reciprocal_response(matrix, n):
     """x -> 1 / (u^T matrix(x)^-1 b) for fixed generic u, b: a simple zero at each eigenvalue.

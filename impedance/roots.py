@@ -301,58 +301,18 @@ def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
     return b
 
 
-def _touching(g, x, f, maxit=40):
-    """Zeros of real g that touch the axis without a sign change (double roots).
+def _derivative_sign_cells(f, fp):
+    """Cells [i, i+1] of a scan where real f may have two zeros (or a double one) unseen.
 
-    Successive parabolic interpolation, vectorised over candidates: each row
-    of x (k, 3) is a triple x0 < x1 < x2 of a local minimum of |g| with
-    g(x0), g(x1), g(x2) of one sign (f, shape (k, 3)); ``g(x, idx)``
-    evaluates candidates idx. Returns, per candidate, the minimiser if g
-    vanishes there to 1e-9 of the triple's outer values, else NaN; and the
-    brackets (candidate, a, b, g(a), g(b)) of pairs of sign changes found
-    inside a triple (two close simple roots the scan did not separate).
+    f keeps its sign over the cell but moves towards zero at the left end and
+    away from it at the right end (fp = df/dx): f has an extremum inside, on
+    the side of zero. Two close simple roots (which the scan cannot separate)
+    and a double root both give such a cell.
     """
-    brackets = []
-    x, f = np.array(x, dtype=float), np.array(f, dtype=float)
-    k = x.shape[0]
-    scale = np.minimum(np.abs(f[:, 0]), np.abs(f[:, 2]))
-    out = np.full(k, np.nan)
-    act = np.ones(k, bool)
-    for _ in range(maxit):
-        idx = np.nonzero(act)[0]
-        if not idx.size:
-            break
-        x0, x1, x2 = x[idx].T
-        f0, f1, f2 = f[idx].T
-        num = (x1 - x0) ** 2 * (f1 - f2) - (x1 - x2) ** 2 * (f1 - f0)
-        den = (x1 - x0) * (f1 - f2) - (x1 - x2) * (f1 - f0)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            xv = x1 - 0.5 * num / den
-        # outside the triple or too close to x1: a golden step into the larger side
-        wide = np.where(x2 - x1 > x1 - x0, x2, x0)
-        bad = ~np.isfinite(xv) | (xv <= x0) | (xv >= x2) | (np.abs(xv - x1) < 1e-3 * np.abs(wide - x1))
-        xv = np.where(bad, x1 + 0.381966 * (wide - x1), xv)
-        fv = g(xv, idx)
-        hit = np.abs(fv) <= 1e-9 * scale[idx]
-        out[idx[hit]] = xv[hit]
-        # keep the triple around the smallest |g|
-        better = (np.abs(fv) < np.abs(f1)) & (fv * f1 > 0)
-        right = xv > x1
-        nx0 = np.where(better, np.where(right, x1, x0), np.where(right, x0, xv))
-        nx1 = np.where(better, xv, x1)
-        nx2 = np.where(better, np.where(right, x2, x1), np.where(right, xv, x2))
-        nf0 = np.where(better, np.where(right, f1, f0), np.where(right, f0, fv))
-        nf1 = np.where(better, fv, f1)
-        nf2 = np.where(better, np.where(right, f2, f1), np.where(right, fv, f2))
-        crossed = (fv * f1 <= 0) & ~hit
-        for j in np.nonzero(crossed)[0]:  # two sign changes: one on each side of xv
-            outer, fo = (x2[j], f2[j]) if right[j] else (x0[j], f0[j])
-            brackets += [(idx[j], x1[j], xv[j], f1[j], fv[j]), (idx[j], xv[j], outer, fv[j], fo)]
-        x[idx] = np.stack([nx0, nx1, nx2], axis=1)
-        f[idx] = np.stack([nf0, nf1, nf2], axis=1)
-        conv = (nx2 - nx0) <= 1e-12 * np.abs(nx1)
-        act[idx[hit | crossed | conv]] = False
-    return out, brackets
+    same = f[:-1] * f[1:] > 0
+    towards = f[:-1] * fp[:-1] < 0
+    away = f[1:] * fp[1:] > 0
+    return np.nonzero(same & towards & away)[0]
 
 
 def _transverse_share(v, model) -> float:
@@ -460,27 +420,28 @@ class RootFinder:
         """
         self._dets = _BlockDeterminants(self.undamped, self.blocks)
         nb = len(self.blocks)
-        brackets, triples = [], []
+        eta = 1e-7  # relative step of the one-sided derivative
+        brackets, cells = [], []
         for on_axis in (True, False):
             grid = _band_grid(self.poles if on_axis else [], self.max_frequency)
             if not grid.size:
                 continue
             s = 1j * grid if on_axis else grid + 0j
-            A = self.undamped.active(s)
+            both = np.concatenate([s, s * (1 + eta)])
+            A = self.undamped.active(both)
             for bi, D in enumerate(self._dets.D):
                 with np.errstate(divide="ignore", invalid="ignore"):
-                    raw = D.from_matrix(s, A)
-                f = self._real_values(raw, s, np.full(s.size, bi), on_axis)
+                    raw = D.from_matrix(both, A)
+                fb = self._real_values(raw, both, np.full(both.size, bi), on_axis)
+                f, fp = fb[:grid.size], (fb[grid.size:] - fb[:grid.size]) / (eta * grid)
                 if on_axis:
-                    self._check_real(raw, grid)
+                    self._check_real(raw[:grid.size], grid)
                 for i in np.nonzero(f[:-1] * f[1:] < 0)[0]:
                     brackets.append((bi, on_axis, grid[i], grid[i + 1], f[i], f[i + 1]))
-                # double roots (degenerate pairs of symmetric craft) touch zero without a sign
-                # change: local minima of |f|, refined, that reach zero count twice
-                a = np.abs(f)
-                mins = np.nonzero((a[1:-1] < a[:-2]) & (a[1:-1] < a[2:]) & (f[:-2] * f[2:] > 0))[0] + 1
-                for i in mins:
-                    triples.append((bi, on_axis, grid[i - 1:i + 2], f[i - 1:i + 2]))
+                # two close roots in one cell, or a double root (degenerate pairs of symmetric
+                # craft touch zero): an extremum of f inside a cell, on the side of zero
+                for i in _derivative_sign_cells(f, fp):
+                    cells.append((bi, on_axis, grid[i], grid[i + 1], f[i], f[i + 1], fp[i], fp[i + 1]))
 
         def g_of(items):
             blk = np.array([it[0] for it in items], dtype=int)
@@ -492,10 +453,23 @@ class RootFinder:
             return g
 
         touching = []
-        if triples:
-            pts, extra = _touching(g_of(triples), [t[2] for t in triples], [t[3] for t in triples])
-            touching = [(triples[i][0], triples[i][1], x) for i, x in enumerate(pts) if np.isfinite(x)]
-            brackets += [(triples[j][0], triples[j][1], a, b, fa, fb) for j, a, b, fa, fb in extra]
+        if cells:
+            g = g_of(cells)
+
+            def gp(x, idx):
+                v = g(np.concatenate([x, x * (1 + eta)]), np.concatenate([idx, idx]))
+                return (v[x.size:] - v[:x.size]) / (eta * x)
+
+            # the extremum: a zero of the derivative, bracketed by the cell
+            xe = _illinois(gp, [c[2] for c in cells], [c[3] for c in cells], [c[6] for c in cells],
+                           [c[7] for c in cells], xtol=1e-13)
+            fe = g(xe, np.arange(len(cells)))
+            for c, x, fx in zip(cells, xe, fe):
+                bi, ax, a, b, fa, fb = c[:6]
+                if fx * fa < 0:  # two simple roots, one on each side of the extremum
+                    brackets += [(bi, ax, a, x, fa, fx), (bi, ax, x, b, fx, fb)]
+                elif abs(fx) <= 1e-9 * min(abs(fa), abs(fb)):
+                    touching.append((bi, ax, x))
         crossing = []
         if brackets:
             xs = _illinois(g_of(brackets), [b[2] for b in brackets], [b[3] for b in brackets],
@@ -568,26 +542,48 @@ class RootFinder:
 
     def _pole_order(self, D, wp, side):
         """Effective order of the pole of the undamped D at j wp (0: not a pole), probed on one side."""
-        d1, d2 = 1e-9 * wp, 1e-8 * wp
-        a = abs(D(np.array([1j * (wp + side * d1)]))[0])
-        b = abs(D(np.array([1j * (wp + side * d2)]))[0])
-        return int(round(np.log10(a / b)))
+        return self._pole_orders(D, [wp], [side])[0]
+
+    def _pole_orders(self, D, wps, sides):
+        """:meth:`_pole_order` of several frequencies with one evaluation of D (at 1e-9 and 1e-8 off)."""
+        wps, sides = np.asarray(wps, dtype=float), np.asarray(sides, dtype=float)
+        v = np.abs(D(1j * np.concatenate([wps * (1 + sides * 1e-9), wps * (1 + sides * 1e-8)])))
+        return [int(round(k)) for k in np.log10(v[:wps.size] / v[wps.size:])]
+
+    def pole_near(self, r, block=None):
+        """The decoupled frequency within 2% of the undamped root r that is a pole of its block.
+
+        Returns (wp, rod index, plane, order k) or None. A block sees only some
+        rod planes (the c3 block, e.g., only meridian modes): the order of the
+        pole in the block's determinant is probed (0: not a pole there).
+        """
+        for wp, i, plane, k in self.poles_near(r, block):
+            if k >= 1:
+                return wp, i, plane, k
+        return None
+
+    def poles_near(self, r, block=None, rtol=0.02):
+        """Every decoupled frequency within ``rtol`` of the undamped root r, nearest first.
+
+        List of (wp, rod index, plane, order k of the pole in the block's determinant).
+        """
+        near = sorted({(wp, i, plane) for wp, i, plane in self._pole_table() if abs(1j * wp - r) <= rtol * abs(r)},
+                      key=lambda q: abs(1j * q[0] - r))
+        if not near:
+            return []
+        undampedD = CharacteristicFunction(self.undamped, block=block)
+        orders = self._pole_orders(undampedD, [wp for wp, _, _ in near],
+                                   [-1.0 if r.imag > wp else 1.0 for wp, _, _ in near])
+        return [(wp, i, plane, k) for (wp, i, plane), k in zip(near, orders)]
 
     def _near_pole(self, r, block=None, steps=8):
         """Continue an undamped root lying close to a pole: the pole is factored out of D."""
-        undampedD = CharacteristicFunction(self.undamped, block=block)
-        # the nearest decoupled frequency that is a pole of this block's determinant (a
-        # block sees only some rod planes: the c3 block, e.g., only meridian modes); the
-        # damped poles are computed only for the frequencies this close to the root
-        near = sorted({(wp, i, plane) for wp, i, plane in self._pole_table() if abs(1j * wp - r) <= 0.02 * abs(r)},
-                      key=lambda q: abs(1j * q[0] - r))
-        for wp, i, plane in near:
-            k = self._pole_order(undampedD, wp, -1.0 if r.imag > wp else 1.0)
-            if k >= 1:
-                sp = self._damped_pole(wp, i, plane)
-                break
-        else:
+        found = self.pole_near(r, block)
+        if found is None:
             return None, False
+        # the damped poles are computed only for the frequencies this close to a root
+        wp, i, plane, k = found
+        sp = self._damped_pole(wp, i, plane)
         # 1. one solve at full damping with the exact damped pole factored out, from the
         #    damped pole shifted as the undamped root is shifted from its pole
         full = CharacteristicFunction(self.damped, block=block)
@@ -769,6 +765,8 @@ class RootFinder:
         if not np.all(ok):
             bad = undamped[~ok]
             raise NumericalError(f"root continuation in damping did not converge from s = {bad[:3]}")
+        # the roots as found (before sorting), for tracking them along a parameter (campbell)
+        self.found = {"s": s_all, "undamped": undamped, "blocks": list(self.root_blocks), "nutation": i_nut}
         result = [Root(complex(x.real, abs(x.imag)), "nutation" if i == i_nut else "rod")
                   for i, x in enumerate(s_all)]
         result.sort(key=lambda r: (r.s.imag, r.s.real))
@@ -809,17 +807,20 @@ class CampbellResult:
     roots : list of list of Root
         The roots at each spin rate (Im >= 0, ascending).
     nutation : list of NutationMode
+    full_solves : int
+        Spin rates solved from scratch (the others were continued).
     """
 
     spin_rates: np.ndarray
     roots: list
     nutation: list
+    full_solves: int = 0
     method: str = "impedance"
 
     def to_dict(self) -> dict:
         return {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
                 "roots": [[r.to_dict() for r in rs] for rs in self.roots],
-                "nutation": [n.to_dict() for n in self.nutation]}
+                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves}
 
     def plot(self, ax=None, critical=()):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
@@ -850,20 +851,292 @@ class CampbellResult:
         return fig
 
 
-def campbell(system, spin_rates, max_frequency: float | None = None) -> CampbellResult:
+class _Tracker:
+    """Roots of det A followed along a parameter path by continuation (see :func:`campbell`).
+
+    Seeded by a full :class:`RootFinder` solve; at each new parameter value the
+    roots (and the damped poles next to them, which are factored out of D)
+    are extrapolated linearly from the last two values and refined together
+    by secant iterations on their blocks' determinants. A step is refused
+    (``step`` returns None) when a solve does not converge, a root moves by
+    more than a quarter of its distance to the nearest other root, conjugate,
+    pole or the origin, or a root without a factored pole comes within 2% of a
+    pole: the caller then solves from scratch.
+    """
+
+    def __init__(self, finder: RootFinder, x: float, found: dict | None = None):
+        found = finder.found if found is None else found
+        self.blocks = finder.blocks
+        self.wmax = finder.max_frequency
+        self.which = np.array([self.blocks.index(b) for b in found["blocks"]], dtype=int)
+        self.nutation = found["nutation"]
+        self.pole = []  # per root: None or [rod index, plane, order k]
+        # per root: the poles (indices into the pole array) within 2% that are not poles
+        # of its block (they cannot disturb it), and the factored one
+        self.ignore = []
+        poles = self._decoupled_array(finder.decoupled)
+        sp = np.full(found["s"].shape, np.nan + 0j)
+        for j, (r, b) in enumerate(zip(found["undamped"], found["blocks"])):
+            near = finder.poles_near(r, b) if r.real == 0 else []
+            factored = next((q for q in near if q[3] >= 1), None)
+            quiet = [wp for wp, _, _, k in near if k == 0] + ([factored[0]] if factored else [])
+            self.ignore.append({int(q) for wp in quiet for q in np.nonzero(np.abs(poles - wp) <= 1e-9 * wp)[0]})
+            if factored is None:
+                self.pole.append(None)
+            else:
+                wp, i, plane, k = factored
+                self.pole.append((i, plane, k))
+                sp[j] = finder._damped_pole(wp, i, plane) if finder.damped_any else 1j * wp
+        self.history = [(x, found["s"].copy(), sp, poles)]
+
+    @staticmethod
+    def _decoupled_array(decoupled):
+        return np.array([f for d in decoupled for f in d["frequencies"]], dtype=float)
+
+    def _extrapolate(self, x, k):
+        if len(self.history) == 1:
+            return self.history[-1][k]
+        (x0, *a), (x1, *b) = self.history[-2], self.history[-1]
+        return b[k - 1] + (b[k - 1] - a[k - 1]) * (x - x1) / (x1 - x0)
+
+    def step(self, system, x):
+        """Roots at parameter value x (system = the system there): (s, nutation index).
+
+        None when the step is refused (a smaller step may succeed), "restart"
+        when only a full solve can go on (a root came next to a pole).
+        """
+        W = system.spin_rate
+        model = ImpedanceModel(system)
+        pred = np.array(self._extrapolate(x, 1), dtype=complex)  # a copy: history stays intact
+        sp_old = self.history[-1][2]
+        sp = self._extrapolate(x, 2).copy()
+        poles = self._extrapolate(x, 3)
+        kk = np.zeros(pred.shape)
+        refined = {}  # roots next to the same pole (equal rods share a solver) refine it once
+        for j, info in enumerate(self.pole):
+            if info is None:
+                continue
+            i, plane, k = info
+            kind, fr, solver, _, _ = model._rods[i]
+            if kind == RADIAL:
+                key = (id(solver), plane, np.round(sp[j], 9))
+                if key not in refined:
+                    refined[key] = solver.refine_pole(sp[j] / W, plane)
+                p, ok = refined[key]
+                if not ok:
+                    return None
+                sp[j] = p * W
+            else:
+                rod = fr.rod
+                wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
+                    rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+                cands = np.array([complex(c.real, abs(c.imag)) for w in wn
+                                  for c in damped_axial_poles(w, W, rod.damping * model.damping_scale)])
+                sp[j] = cands[np.argmin(np.abs(cands - sp[j]))]
+            kk[j] = k
+            # a root next to a pole moves with it: predicted at its (extrapolated) offset
+            offset = self._extrapolate(x, 1)[j] - sp_old[j] if len(self.history) == 1 else (
+                self.history[-1][1][j] - sp_old[j]) + ((self.history[-1][1][j] - sp_old[j]) - (
+                    self.history[-2][1][j] - self.history[-2][2][j])) * (x - self.history[-1][0]) / (
+                    self.history[-1][0] - self.history[-2][0])
+            pred[j] = sp[j] + offset
+        dets = _BlockDeterminants(model, self.blocks)
+        has_pole = kk > 0
+
+        def f(z, idx):
+            v = dets(z, self.which[idx])
+            h = has_pole[idx]
+            if h.any():
+                v[h] = v[h] * ((z[h] - sp[idx][h]) / W) ** kk[idx][h]
+            return v
+
+        s, ok = _secant(f, pred, pred * (1 + 1e-6) + 1e-9 * W)
+        if not ok.all():
+            return None
+        # separation: other roots of the block and all conjugates, poles (+/-), the origin;
+        # a double root's partner (within 1e-8) moves with it and does not count
+        n = pred.size
+        for j, (x_pred, x_new) in enumerate(zip(pred, s)):
+            # poles of the root's block only (those not in it, and the factored one, are left out)
+            live = np.array([q not in self.ignore[j] for q in range(poles.size)], dtype=bool)
+            # roots of other blocks cross freely: each root is solved on its own block
+            mine = pred[(self.which == self.which[j]) & (np.arange(n) != j)]
+            others = np.concatenate([mine, pred[j:j + 1].conj(), mine.conj(), 1j * poles[live],
+                                     -1j * poles[live], [0.0]])
+            d = np.abs(others - x_pred)
+            sep = np.min(d[d > 1e-8 * abs(x_pred)], initial=abs(x_pred))
+            if abs(x_new - x_pred) > 0.25 * sep:
+                return None
+            if live.any() and np.min(np.abs(np.abs(x_new) - poles[live])) < 0.02 * abs(x_new):
+                return "restart"  # a root came next to a pole: its order must be found afresh
+        keep = np.abs(s.imag) <= 1.5 * self.wmax
+        if self.nutation >= 0 and not keep[self.nutation]:
+            return None
+        self.history = [self.history[-1], (x, s, sp, poles)]
+        if not keep.all():
+            self._drop(~keep)
+        return self.history[-1][1], self.nutation
+
+    def _drop(self, gone):
+        keep = np.nonzero(~gone)[0]
+        if self.nutation >= 0:
+            self.nutation = int(np.searchsorted(keep, self.nutation))
+        self.which = self.which[keep]
+        self.pole = [self.pole[j] for j in keep]
+        self.ignore = [self.ignore[j] for j in keep]
+        self.history = [(x, s[keep], sp[keep], poles) for x, s, sp, poles in self.history]
+
+
+def _roots_of(s, nutation, wmax):
+    """Sorted Root list (Im >= 0, |Im| <= wmax) and the nutation Root from internal roots s."""
+    roots = [Root(complex(x.real, abs(x.imag)), "nutation" if i == nutation else "rod")
+             for i, x in enumerate(s) if abs(x.imag) <= wmax * (1 + 1e-12) or i == nutation]
+    roots.sort(key=lambda r: (r.s.imag, r.s.real))
+    return roots
+
+
+def track_roots(system, path: str, values, max_frequency: float | None = None, check_every: int = 10):
+    """Roots of det A along a parameter path, by continuation checked against full solves.
+
+    The first value, every ``check_every``-th and the last are solved from
+    scratch (:class:`RootFinder`); in between the roots are continued from
+    the previous values (:class:`_Tracker`; a refused step is retried in
+    halves, then that value is solved from scratch and the continuation
+    restarts from it). At a full solve the continued roots are merged with
+    the fresh ones (a continued root is a converged zero of det A, and the
+    scan can miss one of a tight pair next to a pole that the continuation
+    kept); fresh roots the continuation did not have (they entered the band,
+    or an earlier scan missed them) are continued backwards to the previous
+    full solve, and where that fails those values are solved from scratch.
+    The nutation mode is the one identified by the full solves and
+    continued in between.
+
+    Parameters
+    ----------
+    system : System
+    path : str
+        Parameter path (``spin_rate``, ``rods[*].bending_stiffness``, ...).
+    values : array_like, shape (n,)
+        Parameter values, SI units, in sweep order.
+    max_frequency : float, optional
+        Band, rad/s; default: that of the system at the last value.
+    check_every : int
+        Spacing of the full solves.
+
+    Returns
+    -------
+    list of (roots, nutation Root, System), int
+        Per value: the sorted roots (Im >= 0, ascending), the nutation root and
+        the system; and the number of values solved from scratch.
+    """
+    from ..paths import set_parameter
+
+    values = np.asarray(values, dtype=float)
+    systems = [set_parameter(system, path, float(v)) for v in values]
+    if max_frequency is None:
+        max_frequency = RootFinder(systems[-1]).max_frequency
+    out = [None] * len(values)     # per value: (internal roots s, blocks, nutation index)
+    solved = set()                 # values solved from scratch
+
+    def full(i):
+        finder = RootFinder(systems[i], max_frequency)
+        finder.solve()
+        solved.add(i)
+        return finder
+
+    def advance(tracker, x_from, i, x_to, depth=0):
+        # a refused step is retried in halves (intermediate values not reported), 3 levels
+        sy = systems[i] if x_to == values[i] else set_parameter(system, path, float(x_to))
+        res = tracker.step(sy, x_to)
+        if res is not None or depth >= 3:
+            return None if isinstance(res, str) else res
+        x_mid = 0.5 * (x_from + x_to)
+        if advance(tracker, x_from, i, x_mid, depth + 1) is None:
+            return None
+        return advance(tracker, x_mid, i, x_to, depth + 1)
+
+    def state(tracker, res):
+        s, nut = res
+        return {"s": s.copy(), "undamped": 1j * np.abs(s.imag), "nutation": nut,
+                "blocks": [tracker.blocks[w] for w in tracker.which]}
+
+    def union(base, extra):
+        """base's roots plus extra's roots that base lacks (same block, 1e-7); the new ones' indices."""
+        merged = {k: (list(v) if k != "nutation" else v) for k, v in base.items()}
+        new = []
+        for j, (x, b) in enumerate(zip(extra["s"], extra["blocks"])):
+            x_up = complex(x.real, abs(x.imag))
+            if not any(bb == b and abs(complex(y.real, abs(y.imag)) - x_up) <= 1e-7 * abs(x_up)
+                       for y, bb in zip(merged["s"], merged["blocks"])):
+                for key in ("s", "undamped", "blocks"):
+                    merged[key].append(extra[key][j])
+                new.append(j)
+        merged["s"], merged["undamped"] = np.array(merged["s"]), np.array(merged["undamped"])
+        return merged, new
+
+    def subset(found, idx):
+        return {"s": found["s"][idx], "undamped": np.asarray(found["undamped"])[idx], "nutation": -1,
+                "blocks": [found["blocks"][j] for j in idx]}
+
+    finder = full(0)
+    out[0] = dict(finder.found)
+    tracker, last = _Tracker(finder, values[0]), 0
+    for i in range(1, len(values)):
+        res = advance(tracker, values[i - 1], i, values[i])
+        if not (i % check_every == 0 or i == len(values) - 1):
+            if res is not None:
+                out[i] = state(tracker, res)
+                continue
+            finder = full(i)
+            out[i] = dict(finder.found)
+            tracker, last = _Tracker(finder, values[i]), i
+            continue
+        # a full solve: the union of the fresh roots and the continued ones (the scan can
+        # miss a root of a tight cluster next to a pole that the continuation kept)
+        finder = full(i)
+        fresh = dict(finder.found)
+        merged, _ = union(fresh, state(tracker, res)) if res is not None else (fresh, [])
+        out[i] = merged
+        # fresh roots the continuation did not have (they entered the band, or the earlier
+        # scan missed them): continued backwards to the previous full solve
+        _, new = union(state(tracker, res), fresh) if res is not None else (None, list(range(len(fresh["s"]))))
+        if new:
+            back = _Tracker(finder, values[i], found=subset(fresh, new))
+            for j in range(i - 1, last, -1):
+                r = advance(back, values[j + 1], j, values[j]) if j not in solved else None
+                if r is None:
+                    for k in range(j, last, -1):
+                        if k not in solved:
+                            out[k], _ = union(dict(full(k).found), out[k])
+                    break
+                out[j], _ = union(out[j], state(back, r))
+        tracker, last = _Tracker(finder, values[i], found=merged), i
+    rows = []
+    for o, sy in zip(out, systems):
+        roots = _roots_of(o["s"], o["nutation"], max_frequency)
+        rows.append((roots, next(r for r in roots if r.kind == "nutation"), sy))
+    return rows, len(solved)
+
+
+
+def campbell(system, spin_rates, max_frequency: float | None = None, check_every: int = 10) -> CampbellResult:
     """Natural frequencies of ``system`` at each spin rate (rad/s), in a fixed band.
 
-    Every spin rate is solved from scratch (:func:`natural_frequencies`):
-    continuing roots from one spin rate to the next fails for the weakly
-    coupled rod modes that sit next to poles moving with the spin, so the
-    robust path is taken (about 0.1-0.3 s per spin rate for a few rods).
+    Roots are continued from one spin rate to the next (:func:`track_roots`):
+    the first, every ``check_every``-th and the last spin rate are solved
+    from scratch (:func:`natural_frequencies`) and the continued roots are
+    checked against them; a refused continuation step or a mismatch falls
+    back to solving from scratch.
 
     Parameters
     ----------
     system : System
     spin_rates : array_like, rad/s
+        In sweep order (usually ascending).
     max_frequency : float, optional
         Band, rad/s; default: that of the highest spin rate.
+    check_every : int
+        Spacing of the full solves (1: every spin rate from scratch).
 
     Returns
     -------
@@ -874,8 +1147,14 @@ def campbell(system, spin_rates, max_frequency: float | None = None) -> Campbell
     speeds = np.asarray(spin_rates, dtype=float)
     if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds)) or np.any(speeds <= 0):
         raise NumericalError("campbell: spin rates must be a non-empty 1-d array of positive values")
+    if int(check_every) < 1:
+        raise NumericalError(f"campbell: check_every must be >= 1, got {check_every!r}")
     if max_frequency is None:
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
-    results = [natural_frequencies(set_parameter(system, "spin_rate", w), max_frequency) for w in speeds]
-    return CampbellResult(spin_rates=speeds, roots=[r.roots for r in results],
-                          nutation=[r.nutation for r in results])
+    rows, full_solves = track_roots(system, "spin_rate", speeds, max_frequency, int(check_every))
+    nutation = []
+    for roots, nut, sy in rows:
+        nutation.append(NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
+                                     direction=nutation_direction(nut.s, ImpedanceModel(sy))))
+    return CampbellResult(spin_rates=speeds, roots=[r for r, _, _ in rows], nutation=nutation,
+                          full_solves=full_solves)

@@ -287,3 +287,37 @@ def test_crossing_roots_of_decoupled_subsystems_are_both_found():
     assert np.sum(np.abs(freqs - 0.35928) < 5e-4) == 1 and np.sum(np.abs(freqs - 0.36052) < 5e-4) == 1
     assert res.nutation.frequency / 3.8 == pytest.approx(0.35928, rel=1e-4)
     assert res.nutation.direction == "prograde"  # K > 0
+
+
+def test_two_close_roots_in_one_scan_cell_are_both_found():
+    # the six-rod benchmark craft at W = 0.201 rad/s: the in-plane rod pair coupled to the
+    # hub translation sits 2.1e-3 and 4.1e-3 above its (order-2) pole, inside one cell of
+    # the scan; the extremum of det A between them is found from the derivative signs
+    import sys
+    sys.path.insert(0, str(EXAMPLES.parent / "benchmarks"))
+    from bench_impedance import six_rod_craft
+
+    res = natural_frequencies(set_parameter(six_rod_craft(), "spin_rate", 0.201), max_frequency=9.0)
+    f = np.array([r.frequency for r in res.roots])
+    assert np.sum(np.abs(f - 1.20980) < 5e-5) == 1 and np.sum(np.abs(f - 1.21221) < 5e-5) == 1
+
+
+def test_campbell_continuation_reproduces_solving_every_spin_rate_from_scratch():
+    # cross-check of the continuation (check_every=10) against full solves at every spin
+    # rate (check_every=1): same roots, kinds and nutation to 1e-9, every continued root a
+    # zero of det A (smallest singular value of A below 1e-8 of the largest)
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    speeds = system.spin_rate * np.linspace(0.6, 1.6, 21)
+    from spinstab.impedance import campbell
+    tracked = campbell(system, speeds)
+    scratch = campbell(system, speeds, check_every=1)
+    assert tracked.full_solves < len(speeds) // 2 and scratch.full_solves == len(speeds)
+    for w, a, b in zip(speeds, tracked.roots, scratch.roots):
+        assert [r.kind for r in a] == [r.kind for r in b]
+        np.testing.assert_allclose([r.s for r in a], [r.s for r in b], rtol=1e-9)
+        A = ImpedanceModel(set_parameter(system, "spin_rate", w)).active(np.array([r.s for r in a]))
+        sv = np.linalg.svd(A, compute_uv=False)
+        assert np.all(sv[:, -1] <= 1e-8 * sv[:, 0])
+    np.testing.assert_allclose([n.frequency for n in tracked.nutation], [n.frequency for n in scratch.nutation],
+                               rtol=1e-9)
+    assert tracked.to_dict()["full_solves"] == tracked.full_solves
