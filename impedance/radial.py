@@ -149,14 +149,16 @@ class RadialRodSolver:
             T, U = scipy.linalg.schur(X[:, :n], output="complex")
             fac = self._schur[n] = (T, U, U.conj().T @ X[:, n:])
         T, U, b = fac
-        c = np.asarray(c, dtype=complex)
-        y = np.empty((c.size, n, 2), dtype=complex)
+        # rows of Y: coefficients; columns: (point, solution) pairs, so that each step of
+        # the back substitution is one matrix-vector product over all points
+        c2 = np.repeat(np.asarray(c, dtype=complex), 2)
+        Y = np.empty((n, c2.size), dtype=complex)
+        bb = np.tile(b, (1, c2.size // 2))
         with np.errstate(divide="ignore", invalid="ignore"):
-            d = 1.0 + c[:, None] * np.diag(T)[None, :]
+            d = 1.0 + np.diag(T)[:, None] * c2[None, :]
             for i in range(n - 1, -1, -1):
-                acc = b[i][None, :] - c[:, None] * (T[i, i + 1:] @ y[:, i + 1:, :])
-                y[:, i, :] = acc / d[:, i:i + 1]
-        return U @ y
+                Y[i] = (bb[i] - c2 * (T[i, i + 1:] @ Y[i + 1:])) / d[i]
+        return (U @ Y).reshape(n, -1, 2).transpose(1, 0, 2)
 
     def coefficients_needed(self, pmax: float, shift: float) -> int:
         """Number of Chebyshev coefficients that resolves |s/W| <= pmax in one plane.

@@ -16,11 +16,15 @@ Algorithm:
 1. Undamped system (every retardation time 0): D(j omega) is real up to a
    constant phase; multiplied by prod (omega_p^2 - omega^2) over the poles in
    the band it is continuous, so its sign changes on a grid (refined
-   geometrically around every pole) bracket the roots, which Brent's method
-   refines. Roots at a pole (rod modes that do not couple to the hub, whose
-   zeros cancel poles of repeated rods) are not reported as roots. Real
-   roots s > 0 (divergence of non-symmetric craft) are bracketed the same
-   way on the real axis.
+   geometrically around every pole) bracket the roots, which the Illinois
+   method refines. A cell where the function keeps its sign but has an
+   extremum on the side of zero (derivative signs at the cell's ends) holds
+   two close roots or a double one: the extremum is located and the cell
+   split there. Roots at a pole (rod modes that do not couple to the hub,
+   whose zeros cancel poles of repeated rods) are not reported as roots.
+   Real roots s > 0 (divergence of non-symmetric craft) are bracketed the
+   same way on the real axis. The grids are evaluated once for all
+   decoupled blocks, and all brackets are refined together.
 2. Damped system: every undamped root is continued in the damping scale
    0 -> 1 by secant iterations on D in the complex plane (a secant step
    approximates Newton's on log D, which is repelled by poles).
@@ -29,6 +33,14 @@ Algorithm:
    0 -> 1, poles fixed; steps that jump or land on a mode without transverse
    hub rotation are refused and halved); if that fails, the root with the
    largest hub participation (:meth:`RootFinder.participation`).
+
+Along a parameter (:func:`campbell`, :func:`track_roots`) the roots are
+continued from one value to the next, with periodic full solves merged in.
+
+Known limitation: two roots closer than one scan cell whose extremum is not
+on the side of zero at the cell's ends (e.g. a pair 1e-4 apart next to a
+pole of several equal rods) can still be missed by a single full solve; the
+continuation along a parameter keeps such a pair once it has been found.
 """
 
 from __future__ import annotations
@@ -295,9 +307,12 @@ def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
         flip = fc * ffb < 0
         aa = np.where(flip, bb, aa)
         ffa = np.where(flip, ffb, 0.5 * ffa)
+        # converged: the bracket closed, or the step was below xtol (the Illinois halving
+        # of a retained end prevents the stagnation that makes small steps misleading)
+        small = np.abs(c - bb) <= xtol * np.abs(c)
         bb, ffb = c, fc
         a[act], b[act], fa[act], fb[act] = aa, bb, ffa, ffb
-        done[act] = (np.abs(bb - aa) <= xtol * np.abs(bb)) | (fc == 0)
+        done[act] = (np.abs(bb - aa) <= xtol * np.abs(bb)) | (fc == 0) | small
     return b
 
 
@@ -422,7 +437,11 @@ class RootFinder:
         nb = len(self.blocks)
         eta = 1e-7  # relative step of the one-sided derivative
         brackets, cells = [], []
-        for on_axis in (True, False):
+        # real roots s > 0 (divergence) need an unstable system: where K > 0 and no rod is
+        # supercritical (Kulla's criterion) the undamped roots are all on the imaginary axis
+        K = self.undamped.margin_matrix()
+        real_axis = not (np.linalg.eigvalsh(K)[0] > 0 and not self.undamped.supercritical_rods())
+        for on_axis in (True, False) if real_axis else (True,):
             grid = _band_grid(self.poles if on_axis else [], self.max_frequency)
             if not grid.size:
                 continue
@@ -462,7 +481,7 @@ class RootFinder:
 
             # the extremum: a zero of the derivative, bracketed by the cell
             xe = _illinois(gp, [c[2] for c in cells], [c[3] for c in cells], [c[6] for c in cells],
-                           [c[7] for c in cells], xtol=1e-13)
+                           [c[7] for c in cells], xtol=1e-12)
             fe = g(xe, np.arange(len(cells)))
             for c, x, fx in zip(cells, xe, fe):
                 bi, ax, a, b, fa, fb = c[:6]
@@ -470,10 +489,18 @@ class RootFinder:
                     brackets += [(bi, ax, a, x, fa, fx), (bi, ax, x, b, fx, fb)]
                 elif abs(fx) <= 1e-9 * min(abs(fa), abs(fb)):
                     touching.append((bi, ax, x))
+        # a sign change across a pole (within 1e-9) is an uncoupled rod mode cancelling a
+        # repeated pole: dropped below anyway, not refined
+        poles = self._pole_array
+        brackets = [b for b in brackets if not (b[1] and poles.size and np.any(
+            (np.abs(b[2] - poles) <= 1e-9 * poles) & (np.abs(b[3] - poles) <= 1e-9 * poles)))]
         crossing = []
         if brackets:
+            # to round-off for an undamped system (final roots); a damped system's roots
+            # are only the starts of the damping continuation (solved there to 1e-14)
             xs = _illinois(g_of(brackets), [b[2] for b in brackets], [b[3] for b in brackets],
-                           [b[4] for b in brackets], [b[5] for b in brackets])
+                           [b[4] for b in brackets], [b[5] for b in brackets],
+                           xtol=1e-12 if self.damped_any else 1e-15)
             crossing = [(b[0], b[1], x) for b, x in zip(brackets, xs)]
         out, blocks = [], []
         for bi in range(nb):
@@ -576,20 +603,28 @@ class RootFinder:
                                    [-1.0 if r.imag > wp else 1.0 for wp, _, _ in near])
         return [(wp, i, plane, k) for (wp, i, plane), k in zip(near, orders)]
 
-    def _near_pole(self, r, block=None, steps=8):
-        """Continue an undamped root lying close to a pole: the pole is factored out of D."""
-        found = self.pole_near(r, block)
-        if found is None:
-            return None, False
-        # the damped poles are computed only for the frequencies this close to a root
-        wp, i, plane, k = found
-        sp = self._damped_pole(wp, i, plane)
-        # 1. one solve at full damping with the exact damped pole factored out, from the
-        #    damped pole shifted as the undamped root is shifted from its pole
-        full = CharacteristicFunction(self.damped, block=block)
-        guess = sp + (r - 1j * wp)
-        x, ok = _secant(_plain(lambda z: full(z) * ((z - sp) / self.W) ** k), guess,
-                        guess + 1e-3 * (r - 1j * wp))
+    def _near_pole(self, r, block=None, steps=8, first=None):
+        """Continue an undamped root lying close to a pole: the pole is factored out of D.
+
+        ``first``: the result of step 1 already computed (by the vectorised
+        pass of :meth:`continue_in_damping`): (pole data, x, converged).
+        """
+        if first is None:
+            found = self.pole_near(r, block)
+            if found is None:
+                return None, False
+            # the damped poles are computed only for the frequencies this close to a root
+            wp, i, plane, k = found
+            sp = self._damped_pole(wp, i, plane)
+            # 1. one solve at full damping with the exact damped pole factored out, from the
+            #    damped pole shifted as the undamped root is shifted from its pole
+            full = CharacteristicFunction(self.damped, block=block)
+            guess = sp + (r - 1j * wp)
+            x, ok = _secant(_plain(lambda z: full(z) * ((z - sp) / self.W) ** k), guess,
+                            guess + 1e-3 * (r - 1j * wp))
+        else:
+            (wp, k, sp), x, ok = first
+            guess = sp + (r - 1j * wp)
         if ok and abs(x - sp) > 1e-3 * abs(r - 1j * wp) and abs(x - guess) <= 0.5 * abs(sp - 1j * wp) + abs(r - 1j * wp):
             return x, True
         # 2. continue in the damping scale alpha, the damped pole following alpha linearly
@@ -639,12 +674,27 @@ class RootFinder:
         else:
             near = np.zeros(s0.shape, bool)
         out, ok = np.empty_like(s0), np.zeros(s0.shape, bool)
+        # step 1 of _near_pole for all roots next to a pole at once: one secant solve at full
+        # damping with the damped pole factored out
+        starts = {}
         for i in np.nonzero(near)[0]:
-            x, xok = self._near_pole(s0[i], blocks[i])
-            if x is None:
+            found = self.pole_near(s0[i], blocks[i])
+            if found is None:
                 near[i] = False  # no pole of this block nearby: the regular path
             else:
-                out[i], ok[i] = x, xok
+                wp, ri, plane, k = found
+                starts[i] = (wp, k, self._damped_pole(wp, ri, plane))
+        if starts:
+            idx = np.array(sorted(starts))
+            wp = np.array([starts[i][0] for i in idx])
+            kk = np.array([starts[i][1] for i in idx], dtype=float)
+            sp = np.array([starts[i][2] for i in idx])
+            shift = s0[idx] - 1j * wp
+            dets = _BlockDeterminants(self.damped, block_list)
+            x1, ok1 = _secant(lambda z, j: dets(z, which[idx][j]) * ((z - sp[j]) / self.W) ** kk[j],
+                              sp + shift, sp + shift * (1 + 1e-3))
+            for j, i in enumerate(idx):
+                out[i], ok[i] = self._near_pole(s0[i], blocks[i], first=(starts[i], x1[j], ok1[j]))
         far = np.nonzero(~near)[0]
         if not far.size:
             return out, ok
@@ -682,11 +732,15 @@ class RootFinder:
 
         The rods' elastic parts are switched on gradually (poles stay fixed),
         from steps of 1/``steps`` with a linear predictor; intermediate roots
-        are solved to 1e-10, the last one to 1e-14. A step is accepted when
-        the secant solve converges, the root moves by less than 30% of its
-        modulus from the prediction and the mode stays a transverse rotation
-        of the hub (share >= 5%: not a spin-rate, axial or translation mode of
-        a decoupled subsystem crossing its path); otherwise the step is halved.
+        are solved to 1e-7, the last one to 1e-10 (damped system: the damping
+        continuation refines it) or 1e-14. A step is accepted when the secant
+        solve converges and the mode stays a transverse rotation of the hub
+        (share >= 5%: not a spin-rate, axial or translation mode of a
+        decoupled subsystem crossing its path); otherwise the step is halved.
+        The size of the jump from the prediction is not limited: the path can
+        pass through the origin (the pair +/- j omega meets and leaves as
+        +/- sigma at an intermediate elastic scale, e.g. the six-rod benchmark
+        craft), where a continuation in s cannot follow it smoothly.
         """
         s = self.rigid_nutation_frequency()
         if abs(s) < 1e-12 * self.W:
@@ -696,13 +750,15 @@ class RootFinder:
         jumped = False
         while g < 1.0:
             g1 = min(1.0, g + dg)
+            D = CharacteristicFunction(self.undamped, elastic_scale=g1)
+            # intermediate roots to 1e-7 (starts of the next step), the last one to 1e-10 (it is
+            # matched to an undamped root, or continued in damping to 1e-14) or 1e-14 (undamped)
+            tol = (1e-14 if not self.damped_any else 1e-10) if g1 == 1.0 else 1e-7
             # linear predictor: carries the root across a crossing with a root of a
             # decoupled subsystem (there the secant alone may take either branch)
             guess = s if g_prev is None else s + (s - s_prev) * (g1 - g) / (g - g_prev)
-            D = CharacteristicFunction(self.undamped, elastic_scale=g1)
-            s1, ok = _secant(_plain(D), guess, guess * (1 + 1e-6) + 1e-9j * self.W,
-                             tol=1e-14 if g1 == 1.0 else 1e-10)
-            if ok and abs(s1 - guess) <= 0.3 * max(abs(s), 1e-3 * self.W):
+            s1, ok = _secant(_plain(D), guess, guess * (1 + 1e-6) + 1e-9j * self.W, tol=tol)
+            if ok:
                 ok = hub_null_vector(s1, _Scaled(self.undamped, g1))[1] >= 0.05
             if ok:
                 g_prev, s_prev, g, s = g, s, g1, s1
@@ -1119,7 +1175,7 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
 
 
 
-def campbell(system, spin_rates, max_frequency: float | None = None, check_every: int = 10) -> CampbellResult:
+def campbell(system, spin_rates, max_frequency: float | None = None, check_every: int = 20) -> CampbellResult:
     """Natural frequencies of ``system`` at each spin rate (rad/s), in a fixed band.
 
     Roots are continued from one spin rate to the next (:func:`track_roots`):
