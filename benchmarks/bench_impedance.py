@@ -3,8 +3,9 @@
 Run:  OMP_NUM_THREADS=1 python benchmarks/bench_impedance.py [--repeat 7]
 
 Prints the median (and min) of repeated runs of: a margin evaluation (<= 5 ms),
-the critical spin rate to 1e-10 (<= 50 ms), the three lowest roots (<= 50 ms), a
-100-speed Campbell sweep (<= 1 s), and rotating-cantilever frequencies to 1e-9
+the critical spin rate to 1e-10 (<= 50 ms), the roots in the default band (7, the issue
+asks for the three lowest: <= 50 ms), a 100-speed Campbell sweep (<= 1 s; continued, and
+for reference every speed from scratch), and rotating-cantilever frequencies to 1e-9
 beside pybmodes (optional; >= 10x faster than pybmodes at its default accuracy) when it
 is installed: errors against the Hodges-Rutkowski / Wright table, spinstab's n vs 2n
 coefficients, the pybmodes mesh needed for 1e-6 and the time ratios.
@@ -72,8 +73,10 @@ def main():
 
     med, mn, _ = timeit(sweep, 3)
     rows.append(("100-speed sweep of the margin matrix", med, mn, 1.0))
-    med, mn, _ = timeit(lambda: campbell(system, speeds), 1)
-    rows.append(("100-speed Campbell sweep (all roots)", med, mn, 1.0))
+    med, mn, camp = timeit(lambda: campbell(system, speeds), 3)
+    rows.append((f"100-speed Campbell sweep ({camp.full_solves} full solves)", med, mn, 1.0))
+    med1, mn1, scratch = timeit(lambda: campbell(system, speeds, check_every=1), 1)
+    rows.append(("100-speed Campbell sweep, every speed from scratch", med1, mn1, None))
 
     def cantilever():
         out = []
@@ -91,6 +94,12 @@ def main():
         r = f"{med / target:7.2f}" if target else f"{'-':>7s}"
         print(f"{name:48s} {1e3 * med:12.2f} {1e3 * mn:10.2f} {t} {r}")
     print(f"critical spin rates: {lim.critical}; nutation {fr.nutation.frequency:.10g} rad/s")
+    # the continued sweep against the from-scratch one: roots of the latter missing in the
+    # former (1e-7), and roots per speed (the scan can miss one of a tight pair next to a pole)
+    missing = sum(int(np.min(np.abs(np.array([r.s for r in a]) - x.s)) > 1e-7 * abs(x.s))
+                  for a, b in zip(camp.roots, scratch.roots) for x in b)
+    print(f"Campbell: {sum(map(len, camp.roots))} roots continued, {sum(map(len, scratch.roots))} from scratch; "
+          f"from-scratch roots not in the continued sweep: {missing}")
     rotating_cantilever_comparison(args.repeat)
 
 

@@ -949,11 +949,13 @@ class _Tracker:
     def _decoupled_array(decoupled):
         return np.array([f for d in decoupled for f in d["frequencies"]], dtype=float)
 
+    def _weights(self, x):
+        """Lagrange weights extrapolating the history (up to 3 values: quadratic) to x."""
+        xs = [h[0] for h in self.history]
+        return [np.prod([(x - xj) / (xi - xj) for j, xj in enumerate(xs) if j != i]) for i, xi in enumerate(xs)]
+
     def _extrapolate(self, x, k):
-        if len(self.history) == 1:
-            return self.history[-1][k]
-        (x0, *a), (x1, *b) = self.history[-2], self.history[-1]
-        return b[k - 1] + (b[k - 1] - a[k - 1]) * (x - x1) / (x1 - x0)
+        return sum(w * h[k] for w, h in zip(self._weights(x), self.history))
 
     def step(self, system, x):
         """Roots at parameter value x (system = the system there): (s, nutation index).
@@ -964,7 +966,6 @@ class _Tracker:
         W = system.spin_rate
         model = ImpedanceModel(system)
         pred = np.array(self._extrapolate(x, 1), dtype=complex)  # a copy: history stays intact
-        sp_old = self.history[-1][2]
         sp = self._extrapolate(x, 2).copy()
         poles = self._extrapolate(x, 3)
         kk = np.zeros(pred.shape)
@@ -991,10 +992,7 @@ class _Tracker:
                 sp[j] = cands[np.argmin(np.abs(cands - sp[j]))]
             kk[j] = k
             # a root next to a pole moves with it: predicted at its (extrapolated) offset
-            offset = self._extrapolate(x, 1)[j] - sp_old[j] if len(self.history) == 1 else (
-                self.history[-1][1][j] - sp_old[j]) + ((self.history[-1][1][j] - sp_old[j]) - (
-                    self.history[-2][1][j] - self.history[-2][2][j])) * (x - self.history[-1][0]) / (
-                    self.history[-1][0] - self.history[-2][0])
+            offset = sum(w * (h[1][j] - h[2][j]) for w, h in zip(self._weights(x), self.history))
             pred[j] = sp[j] + offset
         dets = _BlockDeterminants(model, self.blocks)
         has_pole = kk > 0
@@ -1006,7 +1004,7 @@ class _Tracker:
                 v[h] = v[h] * ((z[h] - sp[idx][h]) / W) ** kk[idx][h]
             return v
 
-        s, ok = _secant(f, pred, pred * (1 + 1e-6) + 1e-9 * W)
+        s, ok = _secant(f, pred, pred * (1 + 1e-6) + 1e-9 * W, tol=1e-12)
         if not ok.all():
             return None
         # separation: other roots of the block and all conjugates, poles (+/-), the origin;
@@ -1028,7 +1026,7 @@ class _Tracker:
         keep = np.abs(s.imag) <= 1.5 * self.wmax
         if self.nutation >= 0 and not keep[self.nutation]:
             return None
-        self.history = [self.history[-1], (x, s, sp, poles)]
+        self.history = self.history[-2:] + [(x, s, sp, poles)]
         if not keep.all():
             self._drop(~keep)
         return self.history[-1][1], self.nutation
