@@ -296,26 +296,32 @@ class RadialRodSolver:
         return np.sqrt(mer ** 2 - 1.0)
 
     def _meridian_frequencies(self, count):
+        """Lowest ``count`` meridian decoupled frequencies omega / W, ascending (cached per count).
+
+        In the rod's own units nu = omega^2 mu l^4 / EI = (omega/W)^2 / eps is an
+        eigenvalue of the pencil eps^-1 L = A - nu R (eq. 9b at c = -(omega/W)^2).
+
+        1. Estimates: the largest eigenvalues of pencil(0)^-1 R are 1/nu (about
+           1e-10 relative: the eigensolver loses digits to the conditioning).
+        2. Refinement to machine precision: Halley's method (one LU per step, about
+           one step) on the reciprocal of a generic response,
+           q(nu) = 1 / (u^T (A - nu R)^-1 b), which has a simple zero at each
+           eigenvalue (the BVP solves are accurate where the eigensolver is not);
+           see :meth:`_meridian_zero`.
+        """
         cached = self._decoupled_cache.get(count)
         if cached is not None:
             return cached
-        def pencil_of(n):
-            P, Q, R, _, _ = self._operators(n)
-
-            def pencil(nu):
-                # eps^-1 L at (omega/W)^2 = nu eps, i.e. omega^2 mu l^4/EI = nu; the three
-                # homogeneous boundary rows (in Q) are left unscaled. nu may be an array.
-                nu = np.atleast_1d(nu)
-                M = (P + Q / self.epsilon) - nu[:, None, None] * R
-                M[:, :3] = Q[:3]
-                return M
-            return pencil, R
-
         # 1. estimates: eigenvalues of pencil(0)^-1 R are 1/nu. (QZ on the singular pencil
-        #    itself loses the low modes to the spurious infinite ones.)
-        n0 = max(self._solve(np.zeros(1, complex), 0.0)[1], 8 * count + 8)
-        pencil, R = pencil_of(n0)
-        inv = scipy.linalg.eigvals(np.linalg.solve(pencil(0.0)[0], R))
+        #    itself loses the low modes to the spurious infinite ones.) R's first three rows
+        #    are zero, so R pencil(0)^-1 (similar to pencil(0)^-1 R up to those zeros) is
+        #    block lower triangular: its nonzero eigenvalues are those of the trailing
+        #    (n0 - 3) x (n0 - 3) block.
+        n0 = max(self.coefficients_needed(0.0, 0.0), 8 * count + 8)
+        A, R = self._meridian_pencil(n0)
+        X = np.linalg.solve(A.T, R[3:].T)[3:].T
+        wr, wi, _, _, info = scipy.linalg.lapack.dgeev(X, compute_vl=0, compute_vr=0)
+        inv = wr + 1j * wi if info == 0 else scipy.linalg.eigvals(X)  # (the latter raises)
         nu = 1.0 / inv[np.abs(inv) > 1e-300]
         nu = np.sort(nu[(nu.real > 0) & (np.abs(nu.imag) <= 1e-6 * np.abs(nu))].real)[:count]
         if len(nu) < count:
@@ -323,29 +329,83 @@ class RadialRodSolver:
                                  f"(eps = {self.epsilon:g}, rho = {self.rho:g}, n = {n0})")
         # the refinement uses the number of coefficients verified up to the highest frequency
         n = self.coefficients_needed(2.0 ** np.ceil(np.log2(np.sqrt(nu[-1] * self.epsilon) * 1.1)), 0.0)
-        pencil, _ = pencil_of(n)
-        # 2. refine all to machine precision at once: secant iteration on the reciprocal of a
-        #    generic response u^T pencil(nu)^-1 b, which has a simple zero at each
-        #    eigenvalue (the BVP solves are accurate where the eigensolver is not)
+        if n != n0:
+            A, R = self._meridian_pencil(n)
+        # 2. refine each to machine precision
+        u, b = self._generic_vectors(n)
+        out = np.sqrt(np.array([self._meridian_zero(A, R, u, b, x) for x in nu]) * self.epsilon)
+        self._decoupled_cache[count] = out
+        return out
+
+    @staticmethod
+    @lru_cache(maxsize=32)
+    def _generic_vectors(n):
+        """Fixed generic (u, b) of length n for q (b is zero in the three homogeneous boundary rows)."""
         rng = np.random.default_rng(12345)
         u, b = rng.standard_normal(n), rng.standard_normal(n)
         b[:3] = 0.0
+        u.flags.writeable = b.flags.writeable = False
+        return u, b
 
-        def q(x):
-            return 1.0 / (np.linalg.solve(pencil(x), np.broadcast_to(b, (len(x), n))[..., None])[..., 0] @ u)
+    def _meridian_pencil(self, n):
+        """(A, R) with A - nu R = eps^-1 L at (omega/W)^2 = nu eps (meridian plane), n coefficients.
 
-        x0, x1 = nu * (1 - 1e-7), nu.copy()
-        f0, f1 = q(x0), q(x1)
-        for _ in range(30):
-            act = (f1 != f0) & (np.abs(x1 - x0) > 1e-15 * np.abs(x1))
-            if not act.any():
-                break
-            x2 = x1[act] - f1[act] * (x1[act] - x0[act]) / (f1[act] - f0[act])
-            x0[act], f0[act] = x1[act], f1[act]
-            x1[act], f1[act] = x2, q(x2)
-        out = np.sqrt(x1 * self.epsilon)
-        self._decoupled_cache[count] = out
-        return out
+        The three homogeneous boundary rows (in Q, where R is zero) are left unscaled.
+        """
+        P, Q, R, _, _ = self._operators(n)
+        A = P + Q / self.epsilon
+        A[:3] = Q[:3]
+        return A, R
+
+    @staticmethod
+    def _meridian_zero(A, R, u, b, x, offset=3e-8, maxit=30):
+        """The zero of q(nu) = 1 / (u^T (A - nu R)^-1 b) next to the estimate x (Halley steps).
+
+        With f = 1/q and M = A - nu R at nu = c: f = u^T z, f' = y^T R z and
+        f'' = 2 y^T R M^-1 R z (z = M^-1 b, y = M^-T u), all from one LU of M. The
+        Newton step is s = -q/q' = f/f', the curvature C = q''/(2 q') =
+        f''/(2 f') - f'/f, and Halley's step, s / (1 + C s), has an error of
+        third order, ~ C^2 |s|^3. Three measures make the result the zero of the
+        pencil to a few 1e-16 relative (checked against it in extended precision):
+
+        - M is evaluated at c = x (1 + ``offset``), off the eigenvalue by much
+          more than the LU's round-off moves it (near the eigenvalue that
+          round-off dominates the step: ~1e-14 scatter, up to ~1e-11 for an
+          over-resolved stiff rod), and close enough for one Halley step;
+        - y gets two steps of iterative refinement against M before s is formed
+          (unrefined, the result scatters by ~1e-14, ~1e-12 with a tip mass at
+          lambda ~ 100);
+        - C comes from the unrefined y, consistent with z (the cancellation in
+          f''/(2 f') - f'/f needs that).
+
+        A step is accepted when C^2 |s|^3 <= 1e-16 relative, |s| <= 1e-6 and
+        |s| >= 0.3 ``offset`` (c was well off the eigenvalue): from an
+        eigensolver estimate good to ~1e-10, the first step. Otherwise the
+        iteration goes on from the new value, up to ``maxit`` steps (or stops at
+        an exactly singular M or a non-finite step), and returns its last value.
+        """
+        getrf, getrs = scipy.linalg.lapack.dgetrf, scipy.linalg.lapack.dgetrs
+        for _ in range(maxit):
+            c = x * (1.0 + offset)
+            M = A - c * R
+            lu, piv, info = getrf(M)
+            if info != 0:  # an exactly singular pencil: c is the eigenvalue
+                return c
+            z = getrs(lu, piv, b)[0]
+            y = getrs(lu, piv, u, trans=1)[0]
+            Rz = R @ z
+            f, f1 = u @ z, y @ Rz
+            curv = y @ (R @ getrs(lu, piv, Rz)[0]) / f1 - f1 / f
+            for _ in range(2):
+                y = y + getrs(lu, piv, u - M.T @ y, trans=1)[0]
+            step = f / (y @ Rz)
+            if not np.isfinite(step):
+                return x
+            x = c + step / (1.0 + curv * step)
+            if (0.3 * offset * abs(x) <= abs(step) <= 1e-6 * abs(x)
+                    and curv * curv * abs(step) ** 3 <= 1e-16 * abs(x)):
+                return x
+        return x
 
     def damped_pole(self, omega_over_w: float, plane: str) -> complex:
         """The damped decoupled root p = s/W near the undamped frequency omega/W.
