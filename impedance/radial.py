@@ -175,9 +175,10 @@ class RadialRodSolver:
                 return n
         # A rod of the same rho, beta, damping and band, verified at an eps no larger than
         # this one, needs at least as many coefficients (the root boundary layer, of width
-        # ~ sqrt(eps), only widens with eps): reuse its n (sweeps of spin or stiffness).
+        # ~ sqrt(eps), only widens with eps): reuse its n (sweeps of spin or stiffness) when
+        # its eps is within a factor 2 (a much stiffer rod's n would cost more than a check)
         gkey = (self.rho, self.beta, self.tau_w, shift, pmax)
-        known = [n for e, n in _VERIFIED.get(gkey, ()) if e <= self.epsilon]
+        known = [n for e, n in _VERIFIED.get(gkey, ()) if 0.5 * self.epsilon <= e <= self.epsilon]
         if known:
             n = min(known)
             self._verified.setdefault(key, []).append((pmax, n))
