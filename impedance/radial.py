@@ -133,31 +133,61 @@ class RadialRodSolver:
                                  "(a pole of A)?")
         return a, g
 
+    def _schur_rhs(self, n):
+        """M^-1 [R, F] with M = eps P + Q (n x (n + 2)), for the Schur factorisations."""
+        P, Q, R, rhs, _ = self._operators(n)
+        return np.linalg.solve(self.epsilon * P + Q, np.hstack([R, rhs]))
+
     def _solve_schur(self, n, c):
         """Undamped solutions at many c = p^2 - shift by one Schur factorisation (both planes).
 
         L = M + c R with M = eps P + Q, so L^-1 F = (I + c B)^-1 M^-1 F with
-        B = M^-1 R = U T U^H (complex Schur form): one back substitution in
-        the triangular T per point, vectorised over the points (orthogonal
-        reduction, as stable as the direct solve; agreement with it to
-        ~1e-14 is tested). Returns (len(c), n, 2) coefficients.
+        B = M^-1 R = U T U^H (complex Schur form; the real one, with 2x2
+        blocks, where every c is real, as on the imaginary and real axes):
+        one back substitution in T per point, vectorised over the points
+        (orthogonal reduction, as stable as the direct solve; agreement with
+        it to round-off is tested). Returns (len(c), n, 2) coefficients.
         """
-        fac = self._schur.get(n)
+        c = np.asarray(c, dtype=complex)
+        fac = None
+        if not np.any(c.imag):
+            # on the imaginary axis c is real: real arithmetic when B's eigenvalues (the
+            # undamped rod's decoupled frequencies) are all real, i.e. T has no 2x2 blocks
+            fac = self._schur.get((n, "real"), False)
+            if fac is False:
+                X = self._schur_rhs(n)
+                T, U = scipy.linalg.schur(X[:, :n], output="real")
+                fac = self._schur[(n, "real")] = (T, U, U.T @ X[:, n:])
         if fac is None:
-            P, Q, R, rhs, _ = self._operators(n)
-            X = np.linalg.solve(self.epsilon * P + Q, np.hstack([R, rhs]))
-            T, U = scipy.linalg.schur(X[:, :n], output="complex")
-            fac = self._schur[n] = (T, U, U.conj().T @ X[:, n:])
+            fac = self._schur.get(n)
+            if fac is None:
+                X = self._schur_rhs(n)
+                T, U = scipy.linalg.schur(X[:, :n], output="complex")
+                fac = self._schur[n] = (T, U, U.conj().T @ X[:, n:])
         T, U, b = fac
         # rows of Y: coefficients; columns: (point, solution) pairs, so that each step of
         # the back substitution is one matrix-vector product over all points
-        c2 = np.repeat(np.asarray(c, dtype=complex), 2)
-        Y = np.empty((n, c2.size), dtype=complex)
+        c2 = np.repeat(c.real if np.isrealobj(T) else c, 2)
+        Y = np.empty((n, c2.size), dtype=T.dtype)
         bb = np.tile(b, (1, c2.size // 2))
+        sub = np.diag(T, -1) if np.isrealobj(T) else np.zeros(n - 1)
         with np.errstate(divide="ignore", invalid="ignore"):
-            d = 1.0 + np.diag(T)[:, None] * c2[None, :]
-            for i in range(n - 1, -1, -1):
-                Y[i] = (bb[i] - c2 * (T[i, i + 1:] @ Y[i + 1:])) / d[i]
+            i = n - 1
+            while i >= 0:
+                if i > 0 and sub[i - 1] != 0.0:
+                    # a 2x2 block of the real Schur form (a complex pair of eigenvalues):
+                    # (I + c T[i-1:i+1, i-1:i+1]) y = r solved in closed form per point
+                    r0 = bb[i - 1] - c2 * (T[i - 1, i + 1:] @ Y[i + 1:])
+                    r1 = bb[i] - c2 * (T[i, i + 1:] @ Y[i + 1:])
+                    a11, a12 = 1.0 + c2 * T[i - 1, i - 1], c2 * T[i - 1, i]
+                    a21, a22 = c2 * T[i, i - 1], 1.0 + c2 * T[i, i]
+                    det = a11 * a22 - a12 * a21
+                    Y[i - 1] = (a22 * r0 - a12 * r1) / det
+                    Y[i] = (a11 * r1 - a21 * r0) / det
+                    i -= 2
+                else:
+                    Y[i] = (bb[i] - c2 * (T[i, i + 1:] @ Y[i + 1:])) / (1.0 + c2 * T[i, i])
+                    i -= 1
         return (U @ Y).reshape(n, -1, 2).transpose(1, 0, 2)
 
     def coefficients_needed(self, pmax: float, shift: float) -> int:
@@ -424,7 +454,7 @@ class RadialRodSolver:
         ok = True
         # continued from the undamped frequency in steps of the damping (8 per unit of
         # tau omega): a single secant solve at full damping can land on another mode
-        steps = 8 * max(1, int(np.ceil(self.tau_w * omega_over_w)))
+        steps = max(1, int(np.ceil(8 * self.tau_w * omega_over_w)))
         for alpha in np.linspace(0.0, 1.0, steps + 1)[1:]:
             tw = self.tau_w * alpha
 

@@ -442,7 +442,8 @@ class RootFinder:
         K = self.undamped.margin_matrix()
         real_axis = not (np.linalg.eigvalsh(K)[0] > 0 and not self.undamped.supercritical_rods())
         for on_axis in (True, False) if real_axis else (True,):
-            grid = _band_grid(self.poles if on_axis else [], self.max_frequency)
+            # (the real axis, where divergence roots are few and far apart, on a coarser grid)
+            grid = _band_grid(self.poles, self.max_frequency) if on_axis else _band_grid([], self.max_frequency, 200)
             if not grid.size:
                 continue
             s = 1j * grid if on_axis else grid + 0j
@@ -674,8 +675,6 @@ class RootFinder:
         else:
             near = np.zeros(s0.shape, bool)
         out, ok = np.empty_like(s0), np.zeros(s0.shape, bool)
-        # step 1 of _near_pole for all roots next to a pole at once: one secant solve at full
-        # damping with the damped pole factored out
         starts = {}
         for i in np.nonzero(near)[0]:
             found = self.pole_near(s0[i], blocks[i])
@@ -684,18 +683,31 @@ class RootFinder:
             else:
                 wp, ri, plane, k = found
                 starts[i] = (wp, k, self._damped_pole(wp, ri, plane))
-        if starts:
-            idx = np.array(sorted(starts))
-            wp = np.array([starts[i][0] for i in idx])
-            kk = np.array([starts[i][1] for i in idx], dtype=float)
-            sp = np.array([starts[i][2] for i in idx])
-            shift = s0[idx] - 1j * wp
-            dets = _BlockDeterminants(self.damped, block_list)
-            x1, ok1 = _secant(lambda z, j: dets(z, which[idx][j]) * ((z - sp[j]) / self.W) ** kk[j],
-                              sp + shift, sp + shift * (1 + 1e-3))
-            for j, i in enumerate(idx):
-                out[i], ok[i] = self._near_pole(s0[i], blocks[i], first=(starts[i], x1[j], ok1[j]))
         far = np.nonzero(~near)[0]
+        idx = np.array(sorted(starts), dtype=int)
+        # one secant solve at full damping for all roots together: the far ones from their
+        # undamped values, those next to a pole (step 1 of _near_pole) from the damped pole
+        # shifted as the undamped root is shifted from its pole, with the pole factored out
+        kk = np.zeros(s0.shape)
+        sp = np.zeros(s0.shape, dtype=complex)
+        x0, x1 = s0.copy(), s0 * (1 + 1e-6) + 1e-9 * self.W
+        for i in idx:
+            wp, k, spi = starts[i]
+            kk[i], sp[i] = k, spi
+            x0[i] = spi + (s0[i] - 1j * wp)
+            x1[i] = spi + (s0[i] - 1j * wp) * (1 + 1e-3)
+        dets = _BlockDeterminants(self.damped, block_list)
+
+        def f(z, j):
+            v = dets(z, which[j])
+            h = kk[j] > 0
+            if h.any():
+                v[h] = v[h] * ((z[h] - sp[j][h]) / self.W) ** kk[j][h]
+            return v
+
+        xs, oks = _secant(f, x0, x1)
+        for i in idx:
+            out[i], ok[i] = self._near_pole(s0[i], blocks[i], first=(starts[i], xs[i], oks[i]))
         if not far.size:
             return out, ok
         t0, wf = s0[far], which[far]
@@ -706,8 +718,8 @@ class RootFinder:
         sep = np.array([np.min(np.abs(others[np.abs(others - x) > 1e-8 * abs(x)] - x), initial=abs(x))
                         for x in t0])
         sep = np.maximum(sep, 1e-6 * self.W)
-        full = _BlockDeterminants(self.damped, block_list)
-        t, tok = _secant(lambda z, idx: full(z, wf[idx]), t0, t0 * (1 + 1e-6) + 1e-9 * self.W)
+        full = dets
+        t, tok = xs[far], oks[far]
         good = tok & (np.abs(t - t0) <= 0.25 * sep)
         n_steps = steps
         while not good.all():
@@ -731,9 +743,9 @@ class RootFinder:
         """Continue the rigid-body nutation root in the elastic scale 0 -> 1 (undamped).
 
         The rods' elastic parts are switched on gradually (poles stay fixed),
-        from steps of 1/``steps`` with a linear predictor; intermediate roots
-        are solved to 1e-7, the last one to 1e-10 (damped system: the damping
-        continuation refines it) or 1e-14. A step is accepted when the secant
+        from steps of 1/``steps`` with a linear predictor, each root solved to
+        1e-7 (it identifies an undamped root; :meth:`solve` refines it where it
+        is not among them). A step is accepted when the secant
         solve converges and the mode stays a transverse rotation of the hub
         (share >= 5%: not a spin-rate, axial or translation mode of a
         decoupled subsystem crossing its path); otherwise the step is halved.
@@ -751,9 +763,8 @@ class RootFinder:
         while g < 1.0:
             g1 = min(1.0, g + dg)
             D = CharacteristicFunction(self.undamped, elastic_scale=g1)
-            # intermediate roots to 1e-7 (starts of the next step), the last one to 1e-10 (it is
-            # matched to an undamped root, or continued in damping to 1e-14) or 1e-14 (undamped)
-            tol = (1e-14 if not self.damped_any else 1e-10) if g1 == 1.0 else 1e-7
+            # to 1e-7: the result identifies one of the undamped roots (or is refined by solve())
+            tol = 1e-7
             # linear predictor: carries the root across a crossing with a root of a
             # decoupled subsystem (there the secant alone may take either branch)
             guess = s if g_prev is None else s + (s - s_prev) * (g1 - g) / (g - g_prev)
@@ -806,9 +817,13 @@ class RootFinder:
             cont = None
         if cont is not None:
             dist = np.abs(undamped - cont) if undamped.size else np.array([np.inf])
-            if dist.min() <= 1e-7 * max(abs(cont), 1e-9 * self.W):
+            if dist.min() <= 1e-5 * max(abs(cont), 1e-9 * self.W):
                 i_nut = int(np.argmin(dist))
             else:
+                # not among the scanned roots (e.g. below the scan's lowest frequency): refined
+                D = CharacteristicFunction(self.undamped)
+                ref, ok = _secant(_plain(D), cont, cont * (1 + 1e-6) + 1e-9j * self.W)
+                cont = complex(abs(ref.real), abs(ref.imag)) if ok else cont
                 undamped = np.append(undamped, cont)
                 self.root_blocks.append(next(b for b in self.blocks if 0 in b))
                 i_nut = undamped.size - 1

@@ -178,14 +178,19 @@ def test_schur_batch_solution_equals_one_lu_per_point(eps, rho, beta, monkeypatc
     import spinstab.impedance.radial as radial
 
     p = np.concatenate([1j * np.linspace(0.01, 6.0, 200), np.linspace(0.01, 6.0, 50), [0.3 + 0.4j]])
-    batched = RadialRodSolver(eps, rho, beta).z_integrals(p)
+    solver = RadialRodSolver(eps, rho, beta)
+    # complex batch (complex Schur form), and the imaginary and real axes alone (c real:
+    # the real Schur form, real arithmetic)
+    batched = np.concatenate([solver.z_integrals(p), solver.z_integrals(p[:200]), solver.z_integrals(p[200:250])])
+    assert (solver._schur.get((32, "real")) or solver._schur.get((64, "real"))) is not None
+    p = np.concatenate([p, p[:250]])
     monkeypatch.setattr(radial, "SCHUR_MIN_POINTS", 10 ** 9)
     direct = RadialRodSolver(eps, rho, beta).z_integrals(p)
     poles = np.concatenate([RadialRodSolver(eps, rho, beta).decoupled(plane, 6)
                             for plane in ("meridian", "equatorial")])
     off = np.min(np.abs(np.abs(p)[:, None] - poles[None, :]), axis=1) > 1e-2 * np.abs(p) + 1e-3
     rel = np.abs(batched - direct).max(axis=1) / np.abs(direct).max(axis=1)
-    assert off.sum() > 200
+    assert off.sum() > 400
     # measured: max 1.4e-12, median <= 2.6e-14; the direct solves themselves differ by up to
     # 1e-12 between n and 2n coefficients at these points (round-off, not resolution)
     assert rel[off].max() < 5e-12
