@@ -454,7 +454,7 @@ class RadialRodSolver:
         ok = True
         # continued from the undamped frequency in steps of the damping (8 per unit of
         # tau omega): a single secant solve at full damping can land on another mode
-        steps = max(1, int(np.ceil(8 * self.tau_w * omega_over_w)))
+        steps = 8 * max(1, int(np.ceil(self.tau_w * omega_over_w)))
         for alpha in np.linspace(0.0, 1.0, steps + 1)[1:]:
             tw = self.tau_w * alpha
 

@@ -195,3 +195,17 @@ def test_schur_batch_solution_equals_one_lu_per_point(eps, rho, beta, monkeypatc
     # 1e-12 between n and 2n coefficients at these points (round-off, not resolution)
     assert rel[off].max() < 5e-12
     assert np.median(rel) < 1e-13
+
+
+def test_damped_decoupled_frequency_is_continued_from_its_own_undamped_mode():
+    # the six-rod benchmark rod at W = 0.2 rad/s: second flap mode 40.8 W with tau W = 0.002
+    # (real part -tau omega^2 / 2 = 0.33 rad/s); a secant solve at full damping from j omega
+    # alone lands on another mode (it found 118 W), the continuation in damping does not.
+    # First order in tau: p = j w - tau_w w^2 / 2, w = omega / W (the rod's centrifugal
+    # stiffness is undamped, so only to ~10% in the real part)
+    eps, rho, beta, tau_w = 30.0 / (0.2 ** 2 * 0.25 * 5.0 ** 4), 0.8 / 5.0, 0.2 / 1.25, 0.01 * 0.2
+    solver = RadialRodSolver(eps, rho, beta, tau_w)
+    for w in RadialRodSolver(eps, rho, beta).decoupled("meridian", 3):
+        p = solver.damped_pole(w, "meridian")
+        assert abs(p.imag - w) < 1e-2 * w
+        assert p.real == pytest.approx(-tau_w * w ** 2 / 2, rel=0.1)
