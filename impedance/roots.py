@@ -930,9 +930,9 @@ class _Tracker:
     are extrapolated linearly from the last two values and refined together
     by secant iterations on their blocks' determinants. A step is refused
     (``step`` returns None) when a solve does not converge, a root moves by
-    more than a quarter of its distance to the nearest other root, conjugate,
-    pole or the origin, or a root without a factored pole comes within 2% of a
-    pole: the caller then solves from scratch.
+    more than a quarter of its distance to the nearest other root of its
+    block (or its mirror images -s, conj s) or pole, or a root comes within 2%
+    of a pole that is not factored out: the caller then solves from scratch.
     """
 
     def __init__(self, finder: RootFinder, x: float, found: dict | None = None):
@@ -1022,16 +1022,19 @@ class _Tracker:
         s, ok = _secant(f, pred, pred * (1 + 1e-6) + 1e-9 * W, tol=1e-12)
         if not ok.all():
             return None
-        # separation: other roots of the block and all conjugates, poles (+/-), the origin;
-        # a double root's partner (within 1e-8) moves with it and does not count
+        # separation: other roots of the block and their mirror images, poles (+/-); a
+        # double root's partner (within 1e-8) moves with it and does not count
         n = pred.size
         for j, (x_pred, x_new) in enumerate(zip(pred, s)):
             # poles of the root's block only (those not in it, and the factored one, are left out)
             live = np.array([q not in self.ignore[j] for q in range(poles.size)], dtype=bool)
-            # roots of other blocks cross freely: each root is solved on its own block
+            # roots of other blocks cross freely: each root is solved on its own block; the
+            # root's own mirror images (-s, conj s: the same mode) and the origin (the
+            # structural zeros there are divided out) do not count, so that a root can pass
+            # through zero at a stability limit
             mine = pred[(self.which == self.which[j]) & (np.arange(n) != j)]
-            others = np.concatenate([mine, pred[j:j + 1].conj(), mine.conj(), 1j * poles[live],
-                                     -1j * poles[live], [0.0]])
+            others = np.concatenate([mine, mine.conj(), -mine, -mine.conj(), 1j * poles[live],
+                                     -1j * poles[live]])
             d = np.abs(others - x_pred)
             sep = np.min(d[d > 1e-8 * abs(x_pred)], initial=abs(x_pred))
             if abs(x_new - x_pred) > 0.25 * sep:
