@@ -14,6 +14,14 @@ ROOT = pathlib.Path(__file__).resolve().parents[1]
 EXAMPLES = ROOT / "examples"
 
 
+def six_rod_craft():
+    """The six-rod craft of benchmarks/bench_impedance.py (four radial booms with tip masses, two axial)."""
+    import sys
+    sys.path.insert(0, str(ROOT / "benchmarks"))
+    from bench_impedance import six_rod_craft as craft
+    return craft()
+
+
 @pytest.fixture
 def write_toml(tmp_path):
     """Write a TOML text to a file and return its path."""

@@ -293,9 +293,7 @@ def test_two_close_roots_in_one_scan_cell_are_both_found():
     # the six-rod benchmark craft at W = 0.201 rad/s: the in-plane rod pair coupled to the
     # hub translation sits 2.1e-3 and 4.1e-3 above its (order-2) pole, inside one cell of
     # the scan; the extremum of det A between them is found from the derivative signs
-    import sys
-    sys.path.insert(0, str(EXAMPLES.parent / "benchmarks"))
-    from bench_impedance import six_rod_craft
+    from conftest import six_rod_craft
 
     res = natural_frequencies(set_parameter(six_rod_craft(), "spin_rate", 0.201), max_frequency=9.0)
     f = np.array([r.frequency for r in res.roots])

@@ -12,15 +12,7 @@ from spinstab.impedance.axial import cantilever_eigenvalues
 from spinstab.massprops import composite_mass_properties, line_inertia, point_inertia
 from spinstab.system import rod_direction, rod_root_in_hub_frame
 
-
-def six_rod_craft():
-    # benchmarks/bench_impedance.py
-    radial = dict(length=5.0, mass_per_length=0.25, bending_stiffness=30.0, root=0.8, tip_mass=0.2,
-                  damping=0.01)
-    axial = dict(length=2.0, mass_per_length=0.5, bending_stiffness=400.0, tip_mass=0.1, damping=0.01)
-    rods = tuple(Rod("radial", azimuth_deg=a, **radial) for a in (0.0, 90.0, 180.0, 270.0)) + (
-        Rod("axial", root=0.6, direction="+3", **axial), Rod("axial", root=-0.6, direction="-3", **axial))
-    return System(spin_rate=1.5, body=Body(300.0, (250.0, 260.0, 230.0)), rods=rods, name="six-rod craft")
+from conftest import six_rod_craft
 
 
 def model1_system(EI, mu=2e-5):
