@@ -476,14 +476,14 @@ class RadialRodSolver:
         from neighbouring parameter values). Returns (p, converged).
         """
         shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
-        n = max(self.coefficients_needed(2.0 ** np.ceil(np.log2(max(abs(p0), 1e-3))), shift), 48)
+        n = self.coefficients_needed(2.0 ** np.ceil(np.log2(max(abs(p0), 1e-3))), shift)
         P, Q, R, _, _ = self._operators(n)
 
         def matrix(p):
             return self.epsilon * (1.0 + self.tau_w * p) * P + Q + (p * p - shift) * R
 
         x, ok = _secant_zero(_reciprocal_response(matrix, n), complex(p0), complex(p0) * (1 + 1e-7),
-                             tol=1e-14, maxit=50)
+                             tol=1e-13, maxit=50)
         return complex(x), ok
 
 
