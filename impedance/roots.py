@@ -45,10 +45,9 @@ continuation along a parameter keeps such a pair once it has been found.
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 
 from ..errors import NumericalError
 from ..results import Root
