@@ -15,17 +15,19 @@ Public API (SI units; see each docstring):
 - :func:`natural_frequencies` (system, max_frequency) -> :class:`FrequencyResult`
 - :func:`decoupled_frequencies` (system) -> poles per rod and plane
 - :func:`critical_values` (system, path, lo, hi) -> :class:`LimitResult`
-- :func:`campbell` (system, spin_rates) -> :class:`CampbellResult` (with ``.plot()``)
+- :func:`campbell` (system, spin_rates) -> :class:`CampbellResult` (with ``.plot()``),
+  roots continued across spin rates with periodic full solves
+- :func:`track_roots` (system, path, values) -> roots along any parameter path
 - :class:`ImpedanceModel`: the same, reusing the rod solvers
 """
 
 from .limits import LimitResult, critical_values
 from .model import ImpedanceModel, StabilityResult, impedance_matrix, margin_matrix, stability
 from .roots import (CampbellResult, FrequencyResult, NutationMode, Root, campbell, decoupled_frequencies,
-                    natural_frequencies)
+                    natural_frequencies, track_roots)
 
 __all__ = [
     "ImpedanceModel", "impedance_matrix", "margin_matrix", "stability", "StabilityResult",
     "natural_frequencies", "decoupled_frequencies", "FrequencyResult", "NutationMode", "Root",
-    "critical_values", "LimitResult", "campbell", "CampbellResult",
+    "critical_values", "LimitResult", "campbell", "CampbellResult", "track_roots",
 ]

@@ -319,3 +319,18 @@ def test_campbell_continuation_reproduces_solving_every_spin_rate_from_scratch()
     np.testing.assert_allclose([n.frequency for n in tracked.nutation], [n.frequency for n in scratch.nutation],
                                rtol=1e-9)
     assert tracked.to_dict()["full_solves"] == tracked.full_solves
+
+
+def test_track_roots_along_bending_stiffness_equals_full_solves():
+    # continuation along a rod parameter (not the spin rate): the same roots and nutation as
+    # solving each value from scratch in the same band, to 1e-9
+    from spinstab.impedance import track_roots
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    values = np.linspace(100.0, 200.0, 11)
+    rows, full = track_roots(system, "rods[*].bending_stiffness", values, max_frequency=2.0, check_every=10)
+    assert full < len(values)
+    for (roots, nut, sy), v in zip(rows, values):
+        ref = natural_frequencies(sy, max_frequency=2.0)
+        assert sy.rods[0].bending_stiffness == v
+        np.testing.assert_allclose([r.s for r in roots], [r.s for r in ref.roots], rtol=1e-9)
+        assert nut.frequency == pytest.approx(ref.nutation.frequency, rel=1e-9)
