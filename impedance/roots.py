@@ -1066,7 +1066,7 @@ def _roots_of(s, nutation, wmax):
     return roots
 
 
-def track_roots(system, path: str, values, max_frequency: float | None = None, check_every: int = 10):
+def track_roots(system, path: str, values, max_frequency: float | None = None, check_every: int = 20):
     """Roots of det A along a parameter path, by continuation checked against full solves.
 
     The first value, every ``check_every``-th and the last are solved from
@@ -1103,6 +1103,11 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
     from ..paths import set_parameter
 
     values = np.asarray(values, dtype=float)
+    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
+        raise NumericalError(f"track_roots: values of {path} must be a non-empty 1-d array of finite numbers")
+    if int(check_every) < 1:
+        raise NumericalError(f"track_roots: check_every must be >= 1, got {check_every!r}")
+    check_every = int(check_every)
     systems = [set_parameter(system, path, float(v)) for v in values]
     if max_frequency is None:
         max_frequency = RootFinder(systems[-1]).max_frequency
@@ -1195,9 +1200,9 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
 
     Roots are continued from one spin rate to the next (:func:`track_roots`):
     the first, every ``check_every``-th and the last spin rate are solved
-    from scratch (:func:`natural_frequencies`) and the continued roots are
-    checked against them; a refused continuation step or a mismatch falls
-    back to solving from scratch.
+    from scratch (:func:`natural_frequencies`) and merged with the continued
+    roots (roots new at a full solve are continued backwards); where a
+    continuation step is refused, that spin rate is solved from scratch.
 
     Parameters
     ----------
