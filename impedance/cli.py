@@ -1,4 +1,4 @@
-"""Command-line commands of the exact model: stability, frequencies, limit, figures.
+"""Command-line commands of the exact model: stability, frequencies, limit, campbell, figures.
 
 ``--method modal --modes N [--basis cantilever|rotating]`` hands the same
 question to the truncated modal model (``spinstab.modal``), with the same
@@ -106,6 +106,43 @@ def _cmd_limit(args):
     return 0
 
 
+def _cmd_campbell(args):
+    import numpy as np
+
+    from . import campbell
+
+    system = load_system(args.config)
+    lo, hi = args.range
+    if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
+        raise ConfigError("--range", f"needs 0 < LO < HI (spin rates, rad/s), got {lo!r}, {hi!r}")
+    if args.points < 2:
+        raise ConfigError("--points", f"must be >= 2, got {args.points}")
+    if args.max_frequency is not None and not args.max_frequency > 0:
+        raise ConfigError("--max-frequency", f"must be > 0, got {args.max_frequency}")
+    speeds = np.linspace(lo, hi, args.points)
+    result = campbell(system, speeds, args.max_frequency)
+    critical = []
+    if args.plot:
+        critical = critical_values(system, "spin_rate", lo, hi).critical
+        import matplotlib.pyplot as plt
+        fig = result.plot(critical=critical)
+        fig.savefig(args.plot, dpi=150, bbox_inches="tight")
+        plt.close(fig)
+    out = result.to_dict()
+    if args.json:
+        print_json(out)
+        return 0
+    print(f"{args.config}: Campbell diagram, {args.points} spin rates in [{lo:g}, {hi:g}] rad/s "
+          f"({result.full_solves} solved from scratch, the others continued)")
+    rows = [(f"{w:.6g}", len(rs), f"{n.frequency:.8g}", f"{n.growth_rate:.4e}", n.direction)
+            for w, rs, n in zip(result.spin_rates, result.roots, result.nutation)]
+    print(table(rows, ["spin rate [rad/s]", "roots", "nutation [rad/s]", "growth rate [1/s]", "direction"]))
+    if args.plot:
+        print(f"plot: {args.plot}" + (f" (stability limits {', '.join(f'{c:.8g}' for c in critical)} rad/s)"
+                                      if critical else ""))
+    return 0
+
+
 def _cmd_figures(args):
     from .figures import save_kulla_figures
 
@@ -137,6 +174,16 @@ def register(sub):
     p.add_argument("--json", action="store_true")
     _add_method(p)
     p.set_defaults(func=_cmd_limit)
+
+    p = sub.add_parser("campbell", help="natural frequencies versus spin rate (exact model), table and plot")
+    p.add_argument("config")
+    p.add_argument("--range", required=True, nargs=2, type=float, metavar=("LO", "HI"), help="spin rates, rad/s")
+    p.add_argument("--points", type=int, default=50, help="spin rates (default 50)")
+    p.add_argument("--max-frequency", type=float, default=None, metavar="W",
+                   help="band, rad/s (default: that of the highest spin rate)")
+    p.add_argument("--plot", metavar="PNG", help="save the Campbell diagram (coloured by growth rate)")
+    p.add_argument("--json", action="store_true")
+    p.set_defaults(func=_cmd_campbell)
 
     p = sub.add_parser("figures", help="Kulla's Figs. 4-7 as PNG")
     p.add_argument("--out", required=True, metavar="DIR")

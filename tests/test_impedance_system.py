@@ -334,3 +334,16 @@ def test_track_roots_along_bending_stiffness_equals_full_solves():
         assert sy.rods[0].bending_stiffness == v
         np.testing.assert_allclose([r.s for r in roots], [r.s for r in ref.roots], rtol=1e-9)
         assert nut.frequency == pytest.approx(ref.nutation.frequency, rel=1e-9)
+
+
+def test_cli_campbell_json_plot_and_bad_range(capsys, tmp_path):
+    cfg = str(EXAMPLES / "prolate_radial_booms.toml")
+    png = tmp_path / "campbell.png"
+    assert main(["campbell", cfg, "--range", "0.5", "0.8", "--points", "4", "--plot", str(png), "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert out["method"] == "impedance" and len(out["spin_rates"]) == 4 and len(out["nutation"]) == 4
+    assert 1 <= out["full_solves"] <= 4 and png.stat().st_size > 1000
+    # nutation frequency through zero at the limit (0.6287 rad/s): prograde below, retrograde above
+    assert [n["direction"] for n in out["nutation"]] == ["prograde", "prograde", "retrograde", "retrograde"]
+    assert main(["campbell", cfg, "--range", "0.8", "0.5"]) == 2
+    assert "--range" in capsys.readouterr().err
