@@ -299,7 +299,7 @@ def _axial_scalar(s, eps_t, W, rho, beta, mass, l, d):
 
 
 def axial_impedance(s, spin_rate: float, epsilon: float, rho: float, beta: float, tau: float,
-                    mass: float, length: float, sign: int) -> np.ndarray:
+                    mass: float, length: float, sign: float) -> np.ndarray:
     """Impedance of an axial rod (Kulla eq. 20a, extended to tip mass and damping).
 
     Parameters
@@ -316,8 +316,9 @@ def axial_impedance(s, spin_rate: float, epsilon: float, rho: float, beta: float
         mu l + m, kg.
     length : float
         l, m.
-    sign : {+1, -1}
-        Rod along +3 or -3.
+    sign : {+1, -1} or float
+        Rod along +3 or -3. A is affine in it, so the sum over n equal rods
+        is n times A at their mean sign (used by ImpedanceModel).
 
     Returns
     -------

@@ -126,7 +126,17 @@ class ImpedanceModel:
                 else:
                     groups[id(solver)] = [solver, C]
         self._radial_groups = list(groups.values())
-        self._axial = [(fr, mass) for kind, fr, _, mass, _ in self._rods if kind != "radial"]
+        # equal axial rods (same eps, rho, tip ratio, damping, mass, length) summed: A is
+        # affine in the direction sign d (A0 + d A1), so n rods with signs d_i give
+        # n A(mean d) from one evaluation (opposite axial booms: one instead of two)
+        axial = {}
+        for kind, fr, _, mass, _ in self._rods:
+            if kind != "radial":
+                key = (fr.epsilon, fr.rho, fr.tip_mass_ratio, fr.rod.damping, mass, fr.rod.length)
+                axial.setdefault(key, [fr, mass, 0, 0.0])
+                axial[key][2] += 1
+                axial[key][3] += fr.sign
+        self._axial = [(fr, mass, n, d / n) for fr, mass, n, d in axial.values()]
 
     # -- matrices -----------------------------------------------------------------
 
@@ -143,10 +153,11 @@ class ImpedanceModel:
             return apply_coefficients(C, solver.z_integrals(p), p)
         return self._axial_impedance(fr, mass, s)
 
-    def _axial_impedance(self, fr, mass, s):
+    def _axial_impedance(self, fr, mass, s, sign=None):
         rod = fr.rod
         return axial_impedance(s, self.W, fr.epsilon, fr.rho, fr.tip_mass_ratio,
-                               rod.damping * self.damping_scale, mass, rod.length, fr.sign)
+                               rod.damping * self.damping_scale, mass, rod.length,
+                               fr.sign if sign is None else sign)
 
     def matrix(self, s, elastic_scale: float = 1.0) -> np.ndarray:
         """The full 6x6 A(s) (free-translation form), shape np.shape(s) + (6, 6).
@@ -160,8 +171,8 @@ class ImpedanceModel:
             p = s / self.W
             for solver, C in self._radial_groups:
                 A = A + elastic_scale * apply_coefficients(C, solver.z_integrals(p), p)
-            for fr, mass in self._axial:
-                A = A + elastic_scale * self._axial_impedance(fr, mass, s)
+            for fr, mass, n, mean_sign in self._axial:
+                A = A + (elastic_scale * n) * self._axial_impedance(fr, mass, s, mean_sign)
         return A
 
     def active(self, s, elastic_scale: float = 1.0) -> np.ndarray:
