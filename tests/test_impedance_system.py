@@ -347,3 +347,16 @@ def test_cli_campbell_json_plot_and_bad_range(capsys, tmp_path):
     assert [n["direction"] for n in out["nutation"]] == ["prograde", "prograde", "retrograde", "retrograde"]
     assert main(["campbell", cfg, "--range", "0.8", "0.5"]) == 2
     assert "--range" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize("name", ["axial_booms", "dual_spin", "prolate_radial_booms", "six"])
+def test_assembled_matrix_equals_the_rod_by_rod_sum(name):
+    # self-consistency of the grouped assembly (equal radial rods share one coefficient tensor,
+    # equal axial rods one closed-form evaluation at their mean direction sign) against
+    # A_rig + A_rot + sum of each rod's impedance, on and off the imaginary axis
+    from conftest import six_rod_craft
+    system = six_rod_craft() if name == "six" else load_system(EXAMPLES / f"{name}.toml")
+    model = ImpedanceModel(system)
+    s = np.concatenate([1j * np.linspace(0.01, 5.0, 40), [0.3 + 0.2j, -0.1 + 2.0j]])
+    ref = model._A0 + s[:, None, None] * model._A1 + sum(model.rod_impedance(i, s) for i in range(len(system.rods)))
+    np.testing.assert_allclose(model.matrix(s), ref, rtol=0, atol=1e-13 * np.abs(ref).max())
