@@ -557,10 +557,6 @@ class RootFinder:
         self._damped_pole_cache[key] = sp
         return sp
 
-    def damped_poles(self):
-        """Pairs (undamped frequency, damped root s) of the decoupled rod frequencies (rad/s)."""
-        return [(wp, self._damped_pole(wp, i, plane)) for wp, i, plane in self._pole_table()]
-
     def _decoupled_by_rod(self):
         by_rod = {}
         for d in self.decoupled:
