@@ -120,7 +120,7 @@ class ImpedanceModel:
         groups = {}
         for kind, fr, solver, mass, T in self._rods:
             if kind == "radial":
-                C = np.einsum("ab,kjbc,dc->kjad", T, self._rod_coefficients(fr, mass), T)
+                C = self._rod_coefficients(fr, mass, T)
                 if id(solver) in groups:
                     groups[id(solver)][1] += C
                 else:
@@ -140,8 +140,9 @@ class ImpedanceModel:
 
     # -- matrices -----------------------------------------------------------------
 
-    def _rod_coefficients(self, fr, mass):
-        return radial_coefficients(mass, fr.rod.length, fr.h, self.W)
+    def _rod_coefficients(self, fr, mass, T):
+        """Eq. 18's coefficient tensor of a radial rod, rotated to body axes by eq. 21 (T C T^T)."""
+        return np.einsum("ab,kjbc,dc->kjad", T, radial_coefficients(mass, fr.rod.length, fr.h, self.W), T)
 
     def rod_impedance(self, index: int, s) -> np.ndarray:
         """Elastic impedance of rod ``index`` in body axes, shape np.shape(s) + (6, 6)."""
@@ -149,8 +150,7 @@ class ImpedanceModel:
         s = np.asarray(s, dtype=complex)
         if kind == "radial":
             p = s / self.W
-            C = np.einsum("ab,kjbc,dc->kjad", T, self._rod_coefficients(fr, mass), T)
-            return apply_coefficients(C, solver.z_integrals(p), p)
+            return apply_coefficients(self._rod_coefficients(fr, mass, T), solver.z_integrals(p), p)
         return self._axial_impedance(fr, mass, s)
 
     def _axial_impedance(self, fr, mass, s, sign=None):

@@ -492,9 +492,7 @@ def _reciprocal_response(matrix, n):
 
     (b has zeros in the three homogeneous boundary rows.)
     """
-    rng = np.random.default_rng(12345)
-    u, b = rng.standard_normal(n), rng.standard_normal(n)
-    b[:3] = 0.0
+    u, b = RadialRodSolver._generic_vectors(n)
     return lambda x: 1.0 / (u @ np.linalg.solve(matrix(x), b))
 
 

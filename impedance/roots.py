@@ -563,12 +563,12 @@ class RootFinder:
             by_rod.setdefault(d["rod"], []).append((d["plane"], d["frequencies"]))
         return [by_rod[i] for i in sorted(by_rod)]
 
-    def _pole_order(self, D, wp, side):
-        """Effective order of the pole of the undamped D at j wp (0: not a pole), probed on one side."""
-        return self._pole_orders(D, [wp], [side])[0]
-
     def _pole_orders(self, D, wps, sides):
-        """:meth:`_pole_order` of several frequencies with one evaluation of D (at 1e-9 and 1e-8 off)."""
+        """Effective orders of the poles of the undamped D at j wps (0: not a pole), probed on one side each.
+
+        One evaluation of D at 1e-9 and 1e-8 (relative) off each frequency: |D| grows by a
+        factor 10^k between them for a pole of order k.
+        """
         wps, sides = np.asarray(wps, dtype=float), np.asarray(sides, dtype=float)
         v = np.abs(D(1j * np.concatenate([wps * (1 + sides * 1e-9), wps * (1 + sides * 1e-8)])))
         return [int(round(k)) for k in np.log10(v[:wps.size] / v[wps.size:])]
