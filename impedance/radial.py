@@ -19,7 +19,7 @@ deflection integrals of eq. 17, mass-weighted with the tip mass,
 They are computed by the ultraspherical spectral method
 (:mod:`.ultraspherical`) with an adaptive number of coefficients n: n is
 accepted when the integrals with n and 2n coefficients agree to
-:data:`TAIL_TOLERANCE`, else doubled, up to :data:`MAX_COEFFICIENTS` (then
+:data:`TAIL_TOLERANCE`, else raised by 1.5x, up to :data:`MAX_COEFFICIENTS` (then
 :class:`~spinstab.errors.NumericalError`: eps below about
 :data:`MIN_EPSILON` is refused rather than answered wrongly).
 See DERIVATION.md for eq. 18, which the scan lacks.
@@ -89,9 +89,11 @@ class RadialRodSolver:
         if t0 <= 0:
             raise NumericalError(f"radial rod with rho = {rho:g}, tip ratio {beta:g} has no tension "
                                  "at its root (it points towards the spin axis); not covered by the theory")
-        # first guess of the coefficient count from the boundary-layer width
-        self._n_guess = int(min(MAX_COEFFICIENTS, max(32, 2 ** np.ceil(np.log2(
-            24 + 4 * (t0 / self.epsilon) ** 0.25)))))
+        # first guess of the coefficient count from the boundary-layer width: 14 + 5.6
+        # (T0/eps)^(1/4) fits the smallest verified counts of the bundled rods (16 at eps = 19,
+        # 28 at 0.026, 80 at 4e-5, 152 at 2.5e-6), rounded up to a multiple of 4 (a power of 2
+        # had cost up to 8x in the solves: 64 where 28 verify)
+        self._n_guess = _round4(min(MAX_COEFFICIENTS, 14 + 5.6 * (t0 / self.epsilon) ** 0.25))
 
     # -- operators ------------------------------------------------------------
 
@@ -218,9 +220,9 @@ class RadialRodSolver:
         # (at 45 degrees they did, and round-off then hid the resolution)
         test = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))]) if pmax > 0 else np.zeros(1)
         n = self._n_guess
-        a, g = self._solve_n(n, test, shift)
         prev = np.inf
         while True:
+            a, g = self._solve_n(n, test, shift)
             if 2 * n > MAX_COEFFICIENTS:
                 raise NumericalError(
                     f"radial rod not resolved with {n} Chebyshev coefficients (eps = {self.epsilon:.3g}, "
@@ -244,7 +246,9 @@ class RadialRodSolver:
                 entries.append((self.epsilon, n))
                 del entries[:-64]
                 return n
-            n, a, g, prev = 2 * n, a2, g2, diff
+            # next candidate 1.5 n: the solve cost grows like n^3, so the count found stays
+            # within 1.5x of the smallest that verifies
+            n, prev = _round4(1.5 * n), diff
 
     def _solve(self, p, shift):
         """Coefficients (len(p), n, 2) of y*, y** for one plane, and n."""
@@ -368,6 +372,41 @@ class RadialRodSolver:
         self._decoupled_cache[count] = out
         return out
 
+    def decoupled_near(self, estimates, plane: str) -> np.ndarray:
+        """Undamped decoupled frequencies omega / W next to close estimates (no eigensolver).
+
+        For following the poles along a parameter sweep: each estimate
+        (omega / W, ascending, e.g. extrapolated from neighbouring parameter
+        values) is refined by Halley's method on the meridian pencil
+        (:meth:`_meridian_zero`, the refinement :meth:`decoupled` uses, with the
+        same number of coefficients). Where a refined value lies more than 20%
+        from its estimate or two coincide, the estimates were not close enough
+        and :meth:`decoupled` is returned instead.
+
+        Parameters
+        ----------
+        estimates : array_like of float, shape (m,)
+        plane : {"equatorial", "meridian"}
+
+        Returns
+        -------
+        ndarray of float, shape (m,)
+        """
+        est = np.asarray(estimates, dtype=float)
+        if plane not in ("equatorial", "meridian"):
+            raise ValueError(f"plane must be 'equatorial' or 'meridian', got {plane!r}")
+        mer_est = est if plane == "meridian" else np.sqrt(est ** 2 + 1.0)
+        if est.size == 0 or not np.all(np.isfinite(mer_est) & (mer_est > 0)):
+            return self.decoupled(plane, est.size)
+        n = self.coefficients_needed(2.0 ** np.ceil(np.log2(mer_est.max() * 1.1)), 0.0)
+        A, R = self._meridian_pencil(n)
+        u, b = self._generic_vectors(n)
+        mer = np.sqrt(np.array([self._meridian_zero(A, R, u, b, x * x / self.epsilon) for x in mer_est])
+                      * self.epsilon)
+        if not (np.all(np.abs(mer / mer_est - 1.0) <= 0.2) and np.all(np.diff(mer) > 1e-9 * mer[1:])):
+            return self.decoupled(plane, est.size)
+        return mer if plane == "meridian" else np.sqrt(mer ** 2 - 1.0)
+
     @staticmethod
     @lru_cache(maxsize=32)
     def _generic_vectors(n):
@@ -485,6 +524,11 @@ class RadialRodSolver:
         x, ok = _secant_zero(_reciprocal_response(matrix, n), complex(p0), complex(p0) * (1 + 1e-7),
                              tol=1e-13, maxit=50)
         return complex(x), ok
+
+
+def _round4(x) -> int:
+    """x rounded up to a multiple of 4 (coefficient counts), at least 16."""
+    return int(max(16, 4 * np.ceil(x / 4)))
 
 
 def _reciprocal_response(matrix, n):

@@ -182,7 +182,7 @@ def test_schur_batch_solution_equals_one_lu_per_point(eps, rho, beta, monkeypatc
     # complex batch (complex Schur form), and the imaginary and real axes alone (c real:
     # the real Schur form, real arithmetic)
     batched = np.concatenate([solver.z_integrals(p), solver.z_integrals(p[:200]), solver.z_integrals(p[200:250])])
-    assert (solver._schur.get((32, "real")) or solver._schur.get((64, "real"))) is not None
+    assert any(isinstance(k, tuple) and k[1] == "real" for k in solver._schur)  # the real form was used
     p = np.concatenate([p, p[:250]])
     monkeypatch.setattr(radial, "SCHUR_MIN_POINTS", 10 ** 9)
     direct = RadialRodSolver(eps, rho, beta).z_integrals(p)
@@ -209,3 +209,37 @@ def test_damped_decoupled_frequency_is_continued_from_its_own_undamped_mode():
         p = solver.damped_pole(w, "meridian")
         assert abs(p.imag - w) < 1e-2 * w
         assert p.real == pytest.approx(-tau_w * w ** 2 / 2, rel=0.1)
+
+
+@pytest.mark.parametrize("eps,rho,beta", [(19.2, 0.16, 0.0), (0.0257, 0.14, 0.1), (4e-5, 0.05, 0.0)])
+def test_coefficient_count_is_within_1p5x_of_the_smallest_that_verifies(eps, rho, beta):
+    # the verified count n agrees with 2n to TAIL_TOLERANCE (checked here independently of
+    # the loop that chose it), and is at most 1.5x (plus rounding) the smallest multiple of
+    # 4 that does: a power-of-2 ladder had used 64 where 28 verify (8x the solve cost)
+    import spinstab.impedance.radial as radial
+
+    solver = RadialRodSolver(eps, rho, beta)
+    test = np.array([0.0, 4.0 * np.exp(1j * (0.5 * np.pi - 0.1))])
+
+    def diff(n):
+        (a, g), (a2, g2) = solver._solve_n(n, test, 0.0), solver._solve_n(2 * n, test, 0.0)
+        z1, z2 = g @ a, g2 @ a2
+        scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(test) ** 2))[:, None, None]
+        return float(np.max(np.abs(z1 - z2) / scale))
+
+    n = solver.coefficients_needed(4.0, 0.0)
+    assert diff(n) <= radial.TAIL_TOLERANCE
+    smallest = next(m for m in range(8, n + 1, 4) if diff(m) <= radial.TAIL_TOLERANCE)
+    assert n <= 1.5 * smallest + 4
+
+
+def test_decoupled_near_refines_estimates_to_the_eigensolver_frequencies():
+    # self-consistency: the sweep path (Halley from estimates 3% off) gives the frequencies of
+    # the eigensolver path to round-off; estimates too far off fall back to that path
+    solver = RadialRodSolver(0.0853, 0.16, 0.16)
+    for plane in ("meridian", "equatorial"):
+        ref = RadialRodSolver(0.0853, 0.16, 0.16).decoupled(plane, 3)
+        near = solver.decoupled_near(ref * np.array([1.03, 0.97, 1.02]), plane)
+        np.testing.assert_allclose(near, ref, rtol=1e-13)
+        far = RadialRodSolver(0.0853, 0.16, 0.16).decoupled_near(ref * np.array([1.0, 2.5, 1.0]), plane)
+        np.testing.assert_allclose(far, ref, rtol=1e-13)
