@@ -45,6 +45,8 @@ continuation along a parameter keeps such a pair once it has been found.
 
 from __future__ import annotations
 
+from collections import Counter
+
 from dataclasses import dataclass
 
 import numpy as np
@@ -108,12 +110,16 @@ def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None =
                 out.append({"rod": fr.index, "plane": plane,
                             "frequencies": sorted((W * solver.decoupled(plane, count)).tolist())})
         else:
-            rod = fr.rod
-            wn = cantilever_eigenvalues(fr.tip_mass_ratio, count) ** 2 * np.sqrt(
-                rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
-            freqs = sorted(np.concatenate([np.abs(wn - W), wn + W]).tolist())
-            out.append({"rod": fr.index, "plane": "axial", "frequencies": freqs})
+            out.append({"rod": fr.index, "plane": "axial", "frequencies": _axial_decoupled(fr, W, count)})
     return out
+
+
+def _axial_decoupled(fr, W, count):
+    """|omega_n - W|, omega_n + W (rad/s, ascending) of an axial rod, n = 1..count."""
+    rod = fr.rod
+    wn = cantilever_eigenvalues(fr.tip_mass_ratio, count) ** 2 * np.sqrt(
+        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+    return sorted(np.concatenate([np.abs(wn - W), wn + W]).tolist())
 
 
 # -- characteristic function ------------------------------------------------------------
@@ -257,10 +263,14 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60):
         big = np.abs(step) > limit
         step[big] *= limit[big] / np.abs(step[big])
         s2 = s1[act] + step
+        # a step below tol is the last one: its end point is not evaluated
+        conv = np.abs(step) <= tol * np.maximum(np.abs(s2), 1e-300)
+        idx = everything[act]
         s0[act], f0[act] = s1[act], f1[act]
-        s1[act], f1[act] = s2, f(s2, everything[act])
-        conv = np.abs(s1 - s0) <= tol * np.maximum(np.abs(s1), 1e-300)
-        done |= act & conv
+        s1[act] = s2
+        if not conv.all():
+            f1[idx[~conv]] = f(s2[~conv], idx[~conv])
+        done[idx[conv]] = True
     # not reaching tol can be round-off in f: accepted when the last step was below 1e-9
     ok = done | (np.abs(f1) < 1e-10) | (np.abs(s1 - s0) <= 1e-9 * np.abs(s1))
     if scalar:
@@ -563,7 +573,8 @@ class RootFinder:
             by_rod.setdefault(d["rod"], []).append((d["plane"], d["frequencies"]))
         return [by_rod[i] for i in sorted(by_rod)]
 
-    def _pole_orders(self, D, wps, sides):
+    @staticmethod
+    def _pole_orders(D, wps, sides):
         """Effective orders of the poles of the undamped D at j wps (0: not a pole), probed on one side each.
 
         One evaluation of D at 1e-9 and 1e-8 (relative) off each frequency: |D| grows by a
@@ -591,7 +602,7 @@ class RootFinder:
         List of (wp, rod index, plane, order k of the pole in the block's determinant).
         """
         near = sorted({(wp, i, plane) for wp, i, plane in self._pole_table() if abs(1j * wp - r) <= rtol * abs(r)},
-                      key=lambda q: abs(1j * q[0] - r))
+                      key=lambda q: (abs(1j * q[0] - r), q[1], q[2]))  # ties (equal rods): lowest index
         if not near:
             return []
         undampedD = CharacteristicFunction(self.undamped, block=block)
@@ -941,6 +952,8 @@ class _Tracker:
         # of its block (they cannot disturb it), and the factored one
         self.ignore = []
         poles = self._decoupled_array(finder.decoupled)
+        # (rod index, plane, count) of each entry of the pole array, to follow the poles
+        self.layout = [(d["rod"], d["plane"], len(d["frequencies"])) for d in finder.decoupled]
         sp = np.full(found["s"].shape, np.nan + 0j)
         for j, (r, b) in enumerate(zip(found["undamped"], found["blocks"])):
             near = finder.poles_near(r, b) if r.real == 0 else []
@@ -955,9 +968,64 @@ class _Tracker:
                 sp[j] = finder._damped_pole(wp, i, plane) if finder.damped_any else 1j * wp
         self.history = [(x, found["s"].copy(), sp, poles)]
 
+    def adopt(self, old):
+        """Take over the history of ``old`` (a tracker that reached this one's value).
+
+        Each root that ``old`` holds at this value (same block, within 1e-7)
+        keeps its earlier values, so that the next step is extrapolated
+        (instead of a constant start after every full solve); other roots, and
+        damped poles not factored by both, are held constant in the history.
+        """
+        x, s_new, sp_new, poles = self.history[-1]
+        x_old, s_old, sp_old, _ = old.history[-1]
+        if x_old != x or len(old.history) < 2:
+            return
+        match = np.full(s_new.size, -1)
+        for j, (z, b) in enumerate(zip(s_new, self.which)):
+            d = np.abs(s_old - z)
+            d[old.which != b] = np.inf
+            k = int(np.argmin(d)) if d.size else -1
+            if k >= 0 and d[k] <= 1e-7 * abs(z):
+                match[j] = k
+        has = match >= 0
+        # the same damped pole factored by both (equal rods share poles: compared by value)
+        same_pole = np.array([m >= 0 and self.pole[j] is not None and old.pole[m] is not None
+                              and abs(sp_old[m] - sp_new[j]) <= 1e-9 * abs(sp_new[j])
+                              for j, m in enumerate(match)], dtype=bool)
+        history = []
+        for xh, sh, sph, ph in old.history[:-1]:
+            s_h, sp_h = s_new.copy(), sp_new.copy()
+            s_h[has] = sh[match[has]]
+            sp_h[same_pole] = sph[match[same_pole]]
+            history.append((xh, s_h, sp_h, ph if ph.shape == poles.shape else poles))
+        self.history = history + [self.history[-1]]
+
     @staticmethod
     def _decoupled_array(decoupled):
         return np.array([f for d in decoupled for f in d["frequencies"]], dtype=float)
+
+    def _poles(self, model, estimate):
+        """The decoupled frequencies (rad/s) of ``model``, laid out as the pole array.
+
+        Radial rods' from the extrapolated ``estimate`` (Halley refinement,
+        :meth:`RadialRodSolver.decoupled_near`; equal rods share the work),
+        axial rods' in closed form.
+        """
+        W = model.W
+        out = np.empty(estimate.shape)
+        done = {}
+        pos = 0
+        for rod_i, plane, m in self.layout:
+            kind, fr, solver, _, _ = model._rods[rod_i]
+            if kind == RADIAL:
+                key = (id(solver), plane)
+                if key not in done:
+                    done[key] = W * solver.decoupled_near(estimate[pos:pos + m] / W, plane)
+                out[pos:pos + m] = done[key]
+            else:
+                out[pos:pos + m] = _axial_decoupled(fr, W, m // 2)
+            pos += m
+        return out
 
     def _weights(self, x):
         """Lagrange weights extrapolating the history (up to 3 values: quadratic) to x."""
@@ -967,17 +1035,20 @@ class _Tracker:
     def _extrapolate(self, x, k):
         return sum(w * h[k] for w, h in zip(self._weights(x), self.history))
 
-    def step(self, system, x):
+    def step(self, system, x, lenient: bool = False):
         """Roots at parameter value x (system = the system there): (s, nutation index).
 
         None when the step is refused (a smaller step may succeed), "restart"
         when only a full solve can go on (a root came next to a pole).
+        ``lenient``: a root whose step fails is dropped instead (for roots
+        continued backwards only to add them to earlier values); None when
+        every root fails.
         """
         W = system.spin_rate
         model = ImpedanceModel(system)
         pred = np.array(self._extrapolate(x, 1), dtype=complex)  # a copy: history stays intact
         sp = self._extrapolate(x, 2).copy()
-        poles = self._extrapolate(x, 3)
+        poles = self._poles(model, self._extrapolate(x, 3))
         kk = np.zeros(pred.shape)
         refined = {}  # roots next to the same pole (equal rods share a solver) refine it once
         for j, info in enumerate(self.pole):
@@ -1014,13 +1085,18 @@ class _Tracker:
                 v[h] = v[h] * ((z[h] - sp[idx][h]) / W) ** kk[idx][h]
             return v
 
-        s, ok = _secant(f, pred, pred * (1 + 1e-6) + 1e-9 * W, tol=1e-12)
-        if not ok.all():
+        # from an extrapolated start the secant converges in 3-5 evaluations; one that has
+        # not in 15 is passing a double root or a pole (the step is refused and halved)
+        s, ok = _secant(f, pred, pred * (1 + 1e-6) + 1e-9 * W, tol=1e-12, maxit=15)
+        if not ok.all() and not lenient:
             return None
+        bad = ~ok
         # separation: other roots of the block and their mirror images, poles (+/-); a
         # double root's partner (within 1e-8) moves with it and does not count
         n = pred.size
         for j, (x_pred, x_new) in enumerate(zip(pred, s)):
+            if bad[j]:
+                continue
             # poles of the root's block only (those not in it, and the factored one, are left out)
             live = np.array([q not in self.ignore[j] for q in range(poles.size)], dtype=bool)
             # roots of other blocks cross freely: each root is solved on its own block; the
@@ -1033,21 +1109,44 @@ class _Tracker:
             d = np.abs(others - x_pred)
             sep = np.min(d[d > 1e-8 * abs(x_pred)], initial=abs(x_pred))
             if abs(x_new - x_pred) > 0.25 * sep:
-                return None
-            if live.any() and np.min(np.abs(np.abs(x_new) - poles[live])) < 0.02 * abs(x_new):
-                return "restart"  # a root came next to a pole: its order must be found afresh
-        keep = np.abs(s.imag) <= 1.5 * self.wmax
-        if self.nutation >= 0 and not keep[self.nutation]:
+                if not lenient:
+                    return None
+                bad[j] = True
+                continue
+            close = live & (np.abs(np.abs(x_new) - poles) < 0.02 * abs(x_new))
+            if close.any() and not self._quiet(system, j, np.nonzero(close)[0], poles, abs(x_new.imag)):
+                if not lenient:
+                    return "restart"  # a root came next to a pole: its order must be found afresh
+                bad[j] = True
+        keep = (np.abs(s.imag) <= 1.5 * self.wmax) & ~bad
+        if (self.nutation >= 0 and not keep[self.nutation] and not lenient) or not keep.any():
             return None
         self.history = self.history[-2:] + [(x, s, sp, poles)]
         if not keep.all():
             self._drop(~keep)
         return self.history[-1][1], self.nutation
 
+    def _quiet(self, system, j, idx, poles, w):
+        """Whether the poles ``idx`` (close to root j, at frequency w) are not poles of its block.
+
+        A block sees only some rod planes (the Omega3~ block, e.g., no meridian
+        modes): the order of each pole in the block's undamped determinant is
+        probed (:meth:`RootFinder._pole_orders`). Quiet poles, and the equal
+        poles of equal rods, are ignored by root j from then on (the order is
+        structural); if any has order >= 1 the root must be solved afresh.
+        """
+        D0 = CharacteristicFunction(ImpedanceModel(system, damping_scale=0.0), block=self.blocks[self.which[j]])
+        wps = poles[idx]
+        orders = RootFinder._pole_orders(D0, wps, np.where(w > wps, -1.0, 1.0))
+        if any(k != 0 for k in orders):
+            return False
+        self.ignore[j] |= {int(q) for wp in wps for q in np.nonzero(np.abs(poles - wp) <= 1e-9 * wp)[0]}
+        return True
+
     def _drop(self, gone):
         keep = np.nonzero(~gone)[0]
         if self.nutation >= 0:
-            self.nutation = int(np.searchsorted(keep, self.nutation))
+            self.nutation = -1 if gone[self.nutation] else int(np.searchsorted(keep, self.nutation))
         self.which = self.which[keep]
         self.pole = [self.pole[j] for j in keep]
         self.ignore = [self.ignore[j] for j in keep]
@@ -1161,6 +1260,22 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
                 continue
             finder = full(i)
             out[i] = dict(finder.found)
+            # a block with more roots than the continuation held: roots appeared (next to a
+            # pole, where the earlier scan missed them, or from above the band); its roots are
+            # continued backwards while that adds roots the earlier values lack
+            held = Counter(tracker.blocks[w] for w in tracker.which)
+            grown = [j for j, b in enumerate(out[i]["blocks"]) if Counter(out[i]["blocks"])[b] > held[b]]
+            if grown:
+                # (leniently: a root that cannot be continued, such as the nutation pair
+                # meeting on the real axis at a stability limit, is dropped from this search)
+                back = _Tracker(finder, values[i], found=subset(out[i], grown))
+                for j in range(i - 1, last, -1):
+                    r = back.step(systems[j], values[j], lenient=True)
+                    if r is None:
+                        break
+                    out[j], added = union(out[j], state(back, r))
+                    if not added:
+                        break
             tracker, last = _Tracker(finder, values[i]), i
             continue
         # a full solve: the union of the fresh roots and the continued ones (the scan can
@@ -1182,7 +1297,9 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
                             out[k], _ = union(dict(full(k).found), out[k])
                     break
                 out[j], _ = union(out[j], state(back, r))
-        tracker, last = _Tracker(finder, values[i], found=merged), i
+        previous, tracker, last = tracker, _Tracker(finder, values[i], found=merged), i
+        if res is not None:
+            tracker.adopt(previous)
     rows = []
     for o, sy in zip(out, systems):
         roots = _roots_of(o["s"], o["nutation"], max_frequency)

@@ -360,3 +360,68 @@ def test_assembled_matrix_equals_the_rod_by_rod_sum(name):
     s = np.concatenate([1j * np.linspace(0.01, 5.0, 40), [0.3 + 0.2j, -0.1 + 2.0j]])
     ref = model._A0 + s[:, None, None] * model._A1 + sum(model.rod_impedance(i, s) for i in range(len(system.rods)))
     np.testing.assert_allclose(model.matrix(s), ref, rtol=0, atol=1e-13 * np.abs(ref).max())
+
+
+def test_secant_does_not_evaluate_the_converged_end_point():
+    # the last secant step (below tol) ends the iteration: its end point is returned without
+    # a further evaluation of f (one evaluation of A saved per solve)
+    from spinstab.impedance.roots import _secant
+    seen = []
+
+    def f(s, idx):
+        seen.extend(s.tolist())
+        return s * s - 2.0
+
+    x, ok = _secant(f, 1.0 + 0j, 1.5 + 0j, tol=1e-14)
+    assert ok and abs(x - np.sqrt(2.0)) <= 4e-16
+    assert x not in seen
+
+
+def test_equal_rods_poles_near_a_root_are_listed_lowest_rod_first():
+    # four equal radial rods share their decoupled frequencies: ties are broken by rod index
+    # (a set's hash order had made the Campbell sweep depend on PYTHONHASHSEED)
+    from conftest import six_rod_craft
+    from spinstab.impedance.roots import RootFinder
+    finder = RootFinder(six_rod_craft())
+    wp = min(f for d in finder.decoupled if d["plane"] == "meridian" for f in d["frequencies"])
+    near = finder.poles_near(1j * wp * 1.001)
+    same = [q[1] for q in near if q[0] == wp and q[2] == "meridian"]
+    assert same == sorted(same) and len(same) == 4
+
+
+def test_campbell_tracker_follows_the_decoupled_frequencies():
+    # the continuation tests separation from the rods' decoupled frequencies (the poles) at
+    # the new spin rate: they are those of that spin rate, not of the last full solve
+    from conftest import six_rod_craft
+    from spinstab.impedance.roots import RootFinder, _Tracker
+    system = six_rod_craft()
+    finder = RootFinder(system, 9.0)
+    finder.solve()
+    tracker = _Tracker(finder, 1.5)
+    for w in (1.503, 1.506, 1.509):
+        assert tracker.step(set_parameter(system, "spin_rate", w), w) is not None
+        poles = _Tracker._decoupled_array(decoupled_frequencies(set_parameter(system, "spin_rate", w)))
+        np.testing.assert_allclose(tracker.history[-1][3], poles, rtol=1e-12)
+
+
+def test_campbell_six_rod_craft_across_the_stability_limit_holds_every_from_scratch_root():
+    # the benchmark craft from below its critical spin rate (0.639 rad/s, where the nutation
+    # pair meets on the real axis) past a root passing a pole of four equal rods: every root
+    # of a from-scratch solve at every spin rate is in the continued sweep (1e-9), and every
+    # continued root is a zero of det A (the scan alone can miss one of a tight pair)
+    from conftest import six_rod_craft
+    from spinstab.impedance import campbell
+    system = six_rod_craft()
+    speeds = np.linspace(0.55, 0.85, 12)
+    tracked = campbell(system, speeds, max_frequency=9.0, check_every=20)
+    scratch = campbell(system, speeds, max_frequency=9.0, check_every=1)
+    assert tracked.full_solves < len(speeds) // 2
+    for w, a, b in zip(speeds, tracked.roots, scratch.roots):
+        sa = np.array([r.s for r in a])
+        for r in b:
+            assert np.min(np.abs(sa - r.s)) <= 1e-9 * abs(r.s), (w, r.s)
+        A = ImpedanceModel(set_parameter(system, "spin_rate", w)).active(sa)
+        sv = np.linalg.svd(A, compute_uv=False)
+        assert np.all(sv[:, -1] <= 1e-8 * sv[:, 0])
+    np.testing.assert_allclose([n.frequency for n in tracked.nutation], [n.frequency for n in scratch.nutation],
+                               rtol=1e-9, atol=1e-12)
