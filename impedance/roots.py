@@ -1077,6 +1077,10 @@ class _Tracker:
             pred[j] = sp[j] + offset
         dets = _BlockDeterminants(model, self.blocks)
         has_pole = kk > 0
+        if self.nutation >= 0 and not has_pole[self.nutation]:
+            near = self._origin_pair(dets, self.nutation, pred, poles, W)
+            if near is not None:
+                pred[self.nutation] = near
 
         def f(z, idx):
             v = dets(z, self.which[idx])
@@ -1125,6 +1129,39 @@ class _Tracker:
         if not keep.all():
             self._drop(~keep)
         return self.history[-1][1], self.nutation
+
+    def _origin_pair(self, dets, j, pred, poles, W, m=16):
+        """Root j predicted from the zeros of D next to the origin (None where that does not apply).
+
+        Near a stability limit the nutation pair (s, conj s) closes on the
+        origin, meets on the real axis and leaves as a real pair, one root
+        passing through zero at the limit: a square-root branch point in the
+        parameter that extrapolation cannot follow. Within a disk around the
+        origin that holds the pair and nothing else of the block (radius
+        rho: 3x the root's last and predicted moduli, at most half the
+        distance to the block's other roots, the poles and +/- jW), D is
+        analytic: its Taylor coefficients follow from ``m`` values on the
+        circle (an FFT; aliasing ~ (rho / R)^m), the polynomial's two zeros in
+        the disk are the pair. The root with Im > 0 is predicted, or of a real
+        pair the one with the larger real part (as the full solve reports it).
+        """
+        last = self.history[-1][1][j]
+        mine = self.history[-1][1][(self.which == self.which[j]) & (np.arange(pred.size) != j)]
+        R = np.min(np.concatenate([np.abs(mine), poles, [W]]))
+        rho = 3.0 * max(abs(last), abs(pred[j]))
+        if not rho <= 0.5 * R:
+            return None
+        z = rho * np.exp(2j * np.pi * np.arange(m) / m)
+        v = dets(z, np.full(m, self.which[j]))
+        if not np.all(np.isfinite(v)):
+            return None
+        c = np.fft.fft(v) / m  # c[n] = a_n rho^n: D(rho u) = sum c[n] u^n
+        u = np.roots(c[::-1])
+        u = u[np.abs(u) < 0.9]
+        if u.size != 2:
+            return None
+        upper = u[u.imag > 1e-9]
+        return rho * (upper[0] if upper.size == 1 else u[np.argmax(u.real)].real + 0j)
 
     def _quiet(self, system, j, idx, poles, w):
         """Whether the poles ``idx`` (close to root j, at frequency w) are not poles of its block.

@@ -425,3 +425,20 @@ def test_campbell_six_rod_craft_across_the_stability_limit_holds_every_from_scra
         assert np.all(sv[:, -1] <= 1e-8 * sv[:, 0])
     np.testing.assert_allclose([n.frequency for n in tracked.nutation], [n.frequency for n in scratch.nutation],
                                rtol=1e-9, atol=1e-12)
+
+
+def test_nutation_pair_is_continued_through_the_origin_at_the_stability_limit():
+    # the six-rod craft's nutation pair closes on the origin, meets on the real axis and leaves
+    # as a real pair at 0.639 rad/s: the continuation follows it from the zeros of D in a disk
+    # around the origin (no full solve in between) to the from-scratch roots
+    from conftest import six_rod_craft
+    from spinstab.impedance import campbell
+    system = six_rod_craft()
+    speeds = np.linspace(0.60, 0.68, 6)
+    tracked = campbell(system, speeds, max_frequency=2.0)
+    scratch = campbell(system, speeds, max_frequency=2.0, check_every=1)
+    assert tracked.full_solves == 2
+    s_t = np.array([[r.s for r in rs if r.kind == "nutation"][0] for rs in tracked.roots])
+    s_s = np.array([[r.s for r in rs if r.kind == "nutation"][0] for rs in scratch.roots])
+    assert np.any(s_s.imag == 0) and np.any(s_s.imag > 0)  # both sides of the meeting point
+    np.testing.assert_allclose(s_t, s_s, rtol=1e-9, atol=1e-13)
