@@ -237,7 +237,7 @@ def _band_grid(poles, wmax, n=600):
     return np.unique(g)
 
 
-def _secant(f, s0, s1, tol=1e-14, maxit=60):
+def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
     """Complex secant iterations from (s0, s1), vectorised: arrays of starts solve together.
 
     ``f(s, idx)`` evaluates the function of the starts ``idx`` (indices into
@@ -246,18 +246,37 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60):
     which moves away from poles of f. Steps are limited to half the distance
     of the start from the origin (plus |s1 - s0|), so that a bad start
     cannot send an iterate to frequencies far outside the band.
+
+    ``slope`` (array, finite where known): an estimate of f' at the roots
+    (e.g. from the previous parameter value); where given, f is evaluated at
+    s1 only (s0 is not used) and the first step is Newton's with that slope. ``slopes`` (an
+    array to fill): the last secant slopes taken over a step above 1e-11
+    relative (round-off in f then costs ~1e-5 of the slope; for the next
+    call's ``slope``).
     """
     scalar = np.ndim(s0) == 0
     s0 = np.atleast_1d(np.asarray(s0, dtype=complex)).copy()
     s1 = np.atleast_1d(np.asarray(s1, dtype=complex)).copy()
     everything = np.arange(s0.size)
-    f0, f1 = f(s0, everything), f(s1, everything)
+    known = np.zeros(s0.shape, bool) if slope is None else np.isfinite(slope) & (slope != 0)
+    f1 = f(s1, everything)
+    f0 = np.empty_like(f1)
+    if known.any():  # a virtual previous point on the line of the given slope
+        s0[known] = s1[known] * (1 - 1e-6) - 1e-9
+        f0[known] = f1[known] + (s0[known] - s1[known]) * slope[known]
+    if not known.all():
+        f0[~known] = f(s0[~known], everything[~known])
     start = s1.copy()
     done = np.zeros(s0.shape, bool)
+    virtual = known.copy()  # s0 is the virtual point (no measured slope yet)
     for _ in range(maxit):
         act = ~done & (f1 != f0) & np.isfinite(f1)
         if not act.any():
             break
+        if slopes is not None:
+            far = act & ~virtual & (np.abs(s1 - s0) > 1e-11 * np.abs(s1))
+            slopes[far] = (f1[far] - f0[far]) / (s1[far] - s0[far])
+        virtual &= ~act
         step = -f1[act] * (s1[act] - s0[act]) / (f1[act] - f0[act])
         limit = 0.5 * np.abs(start[act]) + np.abs(s1[act] - s0[act])
         big = np.abs(step) > limit
@@ -966,7 +985,9 @@ class _Tracker:
                 wp, i, plane, k = factored
                 self.pole.append((i, plane, k))
                 sp[j] = finder._damped_pole(wp, i, plane) if finder.damped_any else 1j * wp
-        self.history = [(x, found["s"].copy(), sp, poles)]
+        # per value: (x, roots, damped poles, decoupled frequencies, f' at the roots: NaN
+        # where unknown)
+        self.history = [(x, found["s"].copy(), sp, poles, np.full(sp.shape, np.nan + 0j))]
 
     def adopt(self, old):
         """Take over the history of ``old`` (a tracker that reached this one's value).
@@ -976,8 +997,8 @@ class _Tracker:
         (instead of a constant start after every full solve); other roots, and
         damped poles not factored by both, are held constant in the history.
         """
-        x, s_new, sp_new, poles = self.history[-1]
-        x_old, s_old, sp_old, _ = old.history[-1]
+        x, s_new, sp_new, poles, _ = self.history[-1]
+        x_old, s_old, sp_old, _, _ = old.history[-1]
         if x_old != x or len(old.history) < 2:
             return
         match = np.full(s_new.size, -1)
@@ -993,12 +1014,13 @@ class _Tracker:
                               and abs(sp_old[m] - sp_new[j]) <= 1e-9 * abs(sp_new[j])
                               for j, m in enumerate(match)], dtype=bool)
         history = []
-        for xh, sh, sph, ph in old.history[:-1]:
-            s_h, sp_h = s_new.copy(), sp_new.copy()
-            s_h[has] = sh[match[has]]
+        for xh, sh, sph, ph, slh in old.history:
+            s_h, sp_h, sl_h = s_new.copy(), sp_new.copy(), np.full(s_new.shape, np.nan + 0j)
+            s_h[has], sl_h[has] = sh[match[has]], slh[match[has]]
             sp_h[same_pole] = sph[match[same_pole]]
-            history.append((xh, s_h, sp_h, ph if ph.shape == poles.shape else poles))
-        self.history = history + [self.history[-1]]
+            history.append((xh, s_h, sp_h, ph if ph.shape == poles.shape else poles, sl_h))
+        # at x itself: this tracker's roots, with old's slopes
+        self.history = history[:-1] + [self.history[-1][:4] + (history[-1][4],)]
 
     @staticmethod
     def _decoupled_array(decoupled):
@@ -1031,6 +1053,22 @@ class _Tracker:
         """Lagrange weights extrapolating the history (up to 3 values: quadratic) to x."""
         xs = [h[0] for h in self.history]
         return [np.prod([(x - xj) / (xi - xj) for j, xj in enumerate(xs) if j != i]) for i, xi in enumerate(xs)]
+
+    def _slope_estimate(self, x):
+        """f' at the roots extrapolated to x from the values where it is known (NaN: none).
+
+        Per root the latest known values are used, up to three (quadratic in x).
+        """
+        xs = np.array([h[0] for h in self.history])
+        sl = np.array([h[4] for h in self.history])  # (values, roots)
+        out = np.full(sl.shape[1], np.nan + 0j)
+        for r in range(sl.shape[1]):
+            k = np.nonzero(np.isfinite(sl[:, r]))[0][-3:]
+            if k.size:
+                xu = xs[k]
+                w = [np.prod([(x - xj) / (xi - xj) for j, xj in enumerate(xu) if j != i]) for i, xi in enumerate(xu)]
+                out[r] = sum(wi * sl[ki, r] for wi, ki in zip(w, k))
+        return out
 
     def _extrapolate(self, x, k):
         return sum(w * h[k] for w, h in zip(self._weights(x), self.history))
@@ -1091,7 +1129,13 @@ class _Tracker:
 
         # from an extrapolated start the secant converges in 3-5 evaluations; one that has
         # not in 15 is passing a double root or a pole (the step is refused and halved)
-        s, ok = _secant(f, pred, pred * (1 + 1e-6) + 1e-9 * W, tol=1e-12, maxit=15)
+        # the first step is Newton's with the slope of the last value's final secant (one
+        # evaluation of A fewer than a fresh pair of points)
+        slopes = np.full(pred.shape, np.nan + 0j)
+        slope = self._slope_estimate(x)
+        known = np.isfinite(slope)
+        s, ok = _secant(f, pred, np.where(known, pred, pred * (1 + 1e-6) + 1e-9 * W), tol=1e-12, maxit=15,
+                        slope=slope, slopes=slopes)
         if not ok.all() and not lenient:
             return None
         bad = ~ok
@@ -1118,14 +1162,14 @@ class _Tracker:
                 bad[j] = True
                 continue
             close = live & (np.abs(np.abs(x_new) - poles) < 0.02 * abs(x_new))
-            if close.any() and not self._quiet(system, j, np.nonzero(close)[0], poles, abs(x_new.imag)):
+            if close.any() and not self._close_poles(model, j, np.nonzero(close)[0], poles, abs(x_new.imag), sp):
                 if not lenient:
                     return "restart"  # a root came next to a pole: its order must be found afresh
                 bad[j] = True
         keep = (np.abs(s.imag) <= 1.5 * self.wmax) & ~bad
         if (self.nutation >= 0 and not keep[self.nutation] and not lenient) or not keep.any():
             return None
-        self.history = self.history[-2:] + [(x, s, sp, poles)]
+        self.history = self.history[-2:] + [(x, s, sp, poles, slopes)]
         if not keep.all():
             self._drop(~keep)
         return self.history[-1][1], self.nutation
@@ -1163,22 +1207,55 @@ class _Tracker:
         upper = u[u.imag > 1e-9]
         return rho * (upper[0] if upper.size == 1 else u[np.argmax(u.real)].real + 0j)
 
-    def _quiet(self, system, j, idx, poles, w):
-        """Whether the poles ``idx`` (close to root j, at frequency w) are not poles of its block.
+    def _close_poles(self, model, j, idx, poles, w, sp_step):
+        """Handle the poles ``idx`` that root j (at frequency w) came within 2% of; False: restart.
 
-        A block sees only some rod planes (the Omega3~ block, e.g., no meridian
-        modes): the order of each pole in the block's undamped determinant is
-        probed (:meth:`RootFinder._pole_orders`). Quiet poles, and the equal
-        poles of equal rods, are ignored by root j from then on (the order is
-        structural); if any has order >= 1 the root must be solved afresh.
+        The order of each in the block's undamped determinant is probed
+        (:meth:`RootFinder._pole_orders`; a block sees only some rod planes:
+        the Omega3~ block, e.g., no meridian modes). Quiet poles (order 0), and
+        the equal poles of equal rods, are ignored by root j from then on (the
+        order is structural). One pole of order k >= 1 is factored out of the
+        root's function from the next step on, as a full solve would (its
+        damped value computed here, its earlier values in the history shifted
+        as the undamped pole moved); more than one: the root is solved afresh.
         """
+        system = model.system
         D0 = CharacteristicFunction(ImpedanceModel(system, damping_scale=0.0), block=self.blocks[self.which[j]])
         wps = poles[idx]
         orders = RootFinder._pole_orders(D0, wps, np.where(w > wps, -1.0, 1.0))
-        if any(k != 0 for k in orders):
+        active = {round(float(wp), 9) for wp, k in zip(wps, orders) if k != 0}
+        if len(active) > 1 or self.pole[j] is not None:
             return False
         self.ignore[j] |= {int(q) for wp in wps for q in np.nonzero(np.abs(poles - wp) <= 1e-9 * wp)[0]}
+        if not active:
+            return True
+        q, k = next((int(q), k) for q, k in zip(idx, orders) if k != 0)
+        rod_i, plane = self._pole_owner(q)
+        kind, fr, solver, _, _ = model._rods[rod_i]
+        W = model.W
+        if kind == RADIAL:
+            sp = W * solver.damped_pole(poles[q] / W, plane)
+        else:
+            rod = fr.rod
+            wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
+                rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+            cands = [c for wv in wn for c in damped_axial_poles(wv, W, rod.damping * model.damping_scale)]
+            c = min(cands, key=lambda z: abs(complex(z.real, abs(z.imag)) - 1j * poles[q]))
+            sp = complex(c.real, abs(c.imag))
+        self.pole[j] = (rod_i, plane, k)
+        for h in self.history:
+            h[2][j] = sp + 1j * (h[3][q] - poles[q])
+        sp_step[j] = sp  # this step's entry of the history
         return True
+
+    def _pole_owner(self, q):
+        """(rod index, plane) of entry q of the pole array."""
+        pos = 0
+        for rod_i, plane, m in self.layout:
+            if q < pos + m:
+                return rod_i, plane
+            pos += m
+        raise IndexError(q)
 
     def _drop(self, gone):
         keep = np.nonzero(~gone)[0]
@@ -1187,7 +1264,7 @@ class _Tracker:
         self.which = self.which[keep]
         self.pole = [self.pole[j] for j in keep]
         self.ignore = [self.ignore[j] for j in keep]
-        self.history = [(x, s[keep], sp[keep], poles) for x, s, sp, poles in self.history]
+        self.history = [(x, s[keep], sp[keep], poles, sl[keep]) for x, s, sp, poles, sl in self.history]
 
 
 def _roots_of(s, nutation, wmax):

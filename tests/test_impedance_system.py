@@ -442,3 +442,36 @@ def test_nutation_pair_is_continued_through_the_origin_at_the_stability_limit():
     s_s = np.array([[r.s for r in rs if r.kind == "nutation"][0] for rs in scratch.roots])
     assert np.any(s_s.imag == 0) and np.any(s_s.imag > 0)  # both sides of the meeting point
     np.testing.assert_allclose(s_t, s_s, rtol=1e-9, atol=1e-13)
+
+
+def test_secant_from_a_known_slope_starts_with_newtons_step_and_returns_measured_slopes():
+    # with an estimate of f' the first step is Newton's (f evaluated at the start only); the
+    # slopes handed back are secant slopes measured over real iterates, close to f'
+    from spinstab.impedance.roots import _secant
+    seen = []
+
+    def f(s, idx):
+        seen.append(s.copy())
+        return (s - 1.3) * (s + 2.0)
+
+    slopes = np.full(2, np.nan + 0j)
+    x, ok = _secant(f, np.array([1.0, 1.0]), np.array([1.31, 1.29 + 0j]), tol=1e-14,
+                    slope=np.array([3.2 + 0j, np.nan]), slopes=slopes)
+    assert ok.all() and np.allclose(x, 1.3, rtol=1e-15, atol=0)
+    assert seen[0].tolist() == [1.31, 1.29] and seen[1].tolist() == [1.0 + 0j]  # only the second pair's s0
+    np.testing.assert_allclose(slopes, 3.3, rtol=1e-3)
+
+
+def test_campbell_root_meeting_a_pole_of_four_equal_rods_is_factored_without_a_full_solve():
+    # at 1.02 rad/s a root of the (Omega1, Omega2) block comes within 2% of a meridian pole
+    # (order 2 in that block): the tracker probes the order and factors the pole out from
+    # then on, as a full solve does; the roots equal the from-scratch ones
+    from conftest import six_rod_craft
+    from spinstab.impedance import campbell
+    system = six_rod_craft()
+    speeds = np.linspace(0.99, 1.06, 5)
+    tracked = campbell(system, speeds, max_frequency=3.0)
+    scratch = campbell(system, speeds, max_frequency=3.0, check_every=1)
+    assert tracked.full_solves == 2
+    for a, b in zip(tracked.roots, scratch.roots):
+        np.testing.assert_allclose([r.s for r in a], [r.s for r in b], rtol=1e-9)
