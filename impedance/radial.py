@@ -594,6 +594,7 @@ def _operators(rho: float, beta: float, n: int):
     return ops
 
 
+@lru_cache(maxsize=64)
 def radial_coefficients(mass: float, length: float, h: float, spin_rate: float) -> np.ndarray:
     """Eq. 18 (with tip mass) as a tensor: A_rad(p) = sum_kj Z_k(p) p^j C[k, j].
 
@@ -619,6 +620,7 @@ def radial_coefficients(mass: float, length: float, h: float, spin_rate: float) 
     ndarray, float, shape (8, 4, 6, 6)
         C[k, j, row, column], rows (M1, M2, M3, K1, K2, K3), columns
         (Omega1, Omega2, Omega3~, c1, c2, c3), rod along body axis 1.
+        Cached and read-only.
     """
     W, l = spin_rate, length
     W2 = W * W
@@ -662,7 +664,9 @@ def radial_coefficients(mass: float, length: float, h: float, spin_rate: float) 
         times([-m * l * W2, 0.0, m * l * W2], v0),                                  # K2, eq. 13e
         times([0.0, 0.0, m * l * W2], w0),                                          # K3, eq. 13f
     ]
-    return np.stack(rows, axis=-2)
+    C = np.stack(rows, axis=-2)
+    C.flags.writeable = False  # cached (equal rods, repeated models): shared, never modified
+    return C
 
 
 def apply_coefficients(C, Z, p) -> np.ndarray:

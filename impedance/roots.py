@@ -1051,23 +1051,23 @@ class _Tracker:
 
     def _weights(self, x):
         """Lagrange weights extrapolating the history (up to 3 values: quadratic) to x."""
-        xs = [h[0] for h in self.history]
-        return [np.prod([(x - xj) / (xi - xj) for j, xj in enumerate(xs) if j != i]) for i, xi in enumerate(xs)]
+        return _lagrange([h[0] for h in self.history], x)
 
     def _slope_estimate(self, x):
         """f' at the roots extrapolated to x from the values where it is known (NaN: none).
 
         Per root the latest known values are used, up to three (quadratic in x).
         """
-        xs = np.array([h[0] for h in self.history])
+        xs = [h[0] for h in self.history]
         sl = np.array([h[4] for h in self.history])  # (values, roots)
+        known = np.isfinite(sl)
         out = np.full(sl.shape[1], np.nan + 0j)
-        for r in range(sl.shape[1]):
-            k = np.nonzero(np.isfinite(sl[:, r]))[0][-3:]
-            if k.size:
-                xu = xs[k]
-                w = [np.prod([(x - xj) / (xi - xj) for j, xj in enumerate(xu) if j != i]) for i, xi in enumerate(xu)]
-                out[r] = sum(wi * sl[ki, r] for wi, ki in zip(w, k))
+        # roots known at the last `used` values (the rest: at fewer, or not at the last)
+        for used in range(len(xs), 0, -1):
+            sel = known[-used:].all(axis=0) & np.isnan(out)
+            if sel.any():
+                w = _lagrange(xs[-used:], x)
+                out[sel] = sum(wi * sl[len(xs) - used + i, sel] for i, wi in enumerate(w))
         return out
 
     def _extrapolate(self, x, k):
@@ -1115,10 +1115,12 @@ class _Tracker:
             pred[j] = sp[j] + offset
         dets = _BlockDeterminants(model, self.blocks)
         has_pole = kk > 0
-        if self.nutation >= 0 and not has_pole[self.nutation]:
-            near = self._origin_pair(dets, self.nutation, pred, poles, W)
+        j = self.nutation
+        # (only where extrapolation is suspect: the root moves by over 10% of its modulus)
+        if j >= 0 and not has_pole[j] and abs(pred[j] - self.history[-1][1][j]) > 0.1 * abs(self.history[-1][1][j]):
+            near = self._origin_pair(dets, j, pred, poles, W)
             if near is not None:
-                pred[self.nutation] = near
+                pred[j] = near
 
         def f(z, idx):
             v = dets(z, self.which[idx])
@@ -1265,6 +1267,18 @@ class _Tracker:
         self.pole = [self.pole[j] for j in keep]
         self.ignore = [self.ignore[j] for j in keep]
         self.history = [(x, s[keep], sp[keep], poles, sl[keep]) for x, s, sp, poles, sl in self.history]
+
+
+def _lagrange(xs, x):
+    """Lagrange weights of the values at xs for the interpolating polynomial at x."""
+    out = []
+    for i, xi in enumerate(xs):
+        w = 1.0
+        for j, xj in enumerate(xs):
+            if j != i:
+                w *= (x - xj) / (xi - xj)
+        out.append(w)
+    return out
 
 
 def _roots_of(s, nutation, wmax):
