@@ -1172,6 +1172,7 @@ class _Tracker:
         if (self.nutation >= 0 and not keep[self.nutation] and not lenient) or not keep.any():
             return None
         self.history = self.history[-2:] + [(x, s, sp, poles, slopes)]
+        self.model = model  # the damped model at x (reused by the caller)
         if not keep.all():
             self._drop(~keep)
         return self.history[-1][1], self.nutation
@@ -1323,6 +1324,12 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
         Per value: the sorted roots (Im >= 0, ascending), the nutation root and
         the system; and the number of values solved from scratch.
     """
+    rows, solved, _ = _track(system, path, values, max_frequency, check_every)
+    return rows, solved
+
+
+def _track(system, path, values, max_frequency, check_every):
+    """:func:`track_roots`, and per value the damped ImpedanceModel built there (for reuse)."""
     from ..paths import set_parameter
 
     values = np.asarray(values, dtype=float)
@@ -1335,18 +1342,22 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
     if max_frequency is None:
         max_frequency = RootFinder(systems[-1]).max_frequency
     out = [None] * len(values)     # per value: (internal roots s, blocks, nutation index)
+    models = [None] * len(values)  # per value: the damped model of its system
     solved = set()                 # values solved from scratch
 
     def full(i):
         finder = RootFinder(systems[i], max_frequency)
         finder.solve()
         solved.add(i)
+        models[i] = finder.damped
         return finder
 
     def advance(tracker, x_from, i, x_to, depth=0):
         # a refused step is retried in halves (intermediate values not reported), 3 levels
         sy = systems[i] if x_to == values[i] else set_parameter(system, path, float(x_to))
         res = tracker.step(sy, x_to)
+        if res is not None and not isinstance(res, str) and x_to == values[i]:
+            models[i] = tracker.model
         if res is not None or depth >= 3:
             return None if isinstance(res, str) else res
         x_mid = 0.5 * (x_from + x_to)
@@ -1432,7 +1443,7 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
     for o, sy in zip(out, systems):
         roots = _roots_of(o["s"], o["nutation"], max_frequency)
         rows.append((roots, next(r for r in roots if r.kind == "nutation"), sy))
-    return rows, len(solved)
+    return rows, len(solved), models
 
 
 
@@ -1468,10 +1479,10 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
         raise NumericalError(f"campbell: check_every must be >= 1, got {check_every!r}")
     if max_frequency is None:
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
-    rows, full_solves = track_roots(system, "spin_rate", speeds, max_frequency, int(check_every))
+    rows, full_solves, models = _track(system, "spin_rate", speeds, max_frequency, int(check_every))
     nutation = []
-    for roots, nut, sy in rows:
+    for (roots, nut, sy), model in zip(rows, models):
         nutation.append(NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
-                                     direction=nutation_direction(nut.s, ImpedanceModel(sy))))
+                                     direction=nutation_direction(nut.s, model or ImpedanceModel(sy))))
     return CampbellResult(spin_rates=speeds, roots=[r for r, _, _ in rows], nutation=nutation,
                           full_solves=full_solves)
