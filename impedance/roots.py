@@ -1040,10 +1040,14 @@ class _Tracker:
         for rod_i, plane, m in self.layout:
             kind, fr, solver, _, _ = model._rods[rod_i]
             if kind == RADIAL:
-                key = (id(solver), plane)
+                # the meridian frequencies once per solver; omega_eq^2 = omega_mer^2 - W^2
+                key = (id(solver), m)
                 if key not in done:
-                    done[key] = W * solver.decoupled_near(estimate[pos:pos + m] / W, plane)
-                out[pos:pos + m] = done[key]
+                    est = estimate[pos:pos + m] / W
+                    done[key] = solver.decoupled_near(est if plane == "meridian" else np.sqrt(est ** 2 + 1.0),
+                                                      "meridian")
+                mer = done[key]
+                out[pos:pos + m] = W * (mer if plane == "meridian" else np.sqrt(mer ** 2 - 1.0))
             else:
                 out[pos:pos + m] = _axial_decoupled(fr, W, m // 2)
             pos += m
