@@ -420,6 +420,7 @@ class RootFinder:
         self.poles = sorted(f for d in self.decoupled for f in d["frequencies"])
         self._pole_array = np.array(self.poles, dtype=float)
         self._damped_pole_cache = {}
+        self._poles_near_cache = {}
         wr = self.rigid_nutation_frequency()
         self.max_frequency = float(max_frequency) if max_frequency else float(
             max(3.0 * self.W, 2.0 * abs(wr)))
@@ -620,14 +621,19 @@ class RootFinder:
 
         List of (wp, rod index, plane, order k of the pole in the block's determinant).
         """
+        key = (complex(r), None if block is None else tuple(block), rtol)
+        if key in self._poles_near_cache:  # (the tracker asks again for the roots solve() handled)
+            return self._poles_near_cache[key]
         near = sorted({(wp, i, plane) for wp, i, plane in self._pole_table() if abs(1j * wp - r) <= rtol * abs(r)},
                       key=lambda q: (abs(1j * q[0] - r), q[1], q[2]))  # ties (equal rods): lowest index
-        if not near:
-            return []
-        undampedD = CharacteristicFunction(self.undamped, block=block)
-        orders = self._pole_orders(undampedD, [wp for wp, _, _ in near],
-                                   [-1.0 if r.imag > wp else 1.0 for wp, _, _ in near])
-        return [(wp, i, plane, k) for (wp, i, plane), k in zip(near, orders)]
+        out = []
+        if near:
+            undampedD = CharacteristicFunction(self.undamped, block=block)
+            orders = self._pole_orders(undampedD, [wp for wp, _, _ in near],
+                                       [-1.0 if r.imag > wp else 1.0 for wp, _, _ in near])
+            out = [(wp, i, plane, k) for (wp, i, plane), k in zip(near, orders)]
+        self._poles_near_cache[key] = out
+        return out
 
     def _near_pole(self, r, block=None, steps=8, first=None):
         """Continue an undamped root lying close to a pole: the pole is factored out of D.
@@ -736,16 +742,39 @@ class RootFinder:
         if not far.size:
             return out, ok
         t0, wf = s0[far], which[far]
-        # a root may move by at most a quarter of its distance to the nearest other root
-        # (undamped roots and poles) in one solve, or it may have jumped to a neighbour
-        others = np.concatenate([s0, 1j * poles])
-        # (a double root's partner, within 1e-8, moves with it and does not count)
-        sep = np.array([np.min(np.abs(others[np.abs(others - x) > 1e-8 * abs(x)] - x), initial=abs(x))
-                        for x in t0])
-        sep = np.maximum(sep, 1e-6 * self.W)
+        # a root may move by at most a quarter of its distance to the nearest other root of
+        # its block (undamped roots; those of other blocks cannot be reached, each root being
+        # solved on its block's determinant) or pole in one solve, or it may have jumped to a
+        # neighbour (a double root's partner, within 1e-8, moves with it and does not count)
+        def separation(x, b, quiet=()):
+            live = [wp for wp in poles if not any(abs(wp - q) <= 1e-9 * q for q in quiet)]
+            others = np.concatenate([s0[which == b], 1j * np.array(live, dtype=float)])
+            return max(np.min(np.abs(others[np.abs(others - x) > 1e-8 * abs(x)] - x), initial=abs(x)),
+                       1e-6 * self.W)
+
+        sep = np.array([separation(x, b) for x, b in zip(t0, wf)])
         full = dets
         t, tok = xs[far], oks[far]
         good = tok & (np.abs(t - t0) <= 0.25 * sep)
+        # Where the test failed: a pole that is not one of the block's (order 0: the
+        # Omega3~ block, e.g., sees no meridian modes) cannot disturb the root (probed);
+        # and a neighbour root of the block that the damping moved alike is not a risk:
+        # a jump to it, or a swap with it, changes their difference by about their
+        # separation, so the difference may change by at most a quarter of it
+        damped = np.full(s0.shape, np.nan + 0j)
+        damped[idx], damped[far] = np.where(ok[idx], out[idx], np.nan), np.where(tok, t, np.nan)
+        for m in np.nonzero(tok & ~good)[0]:
+            x, d, b = t0[m], abs(t[m] - t0[m]), wf[m]
+            reach = 4.0 * d / abs(x)
+            if x.real != 0 or reach >= 0.5:
+                continue
+            quiet = [wp for wp, _, _, k in self.poles_near(x, block_list[b], rtol=reach) if k == 0]
+            live = [wp for wp in poles if not any(abs(wp - q) <= 1e-9 * q for q in quiet)]
+            if np.min(np.abs(1j * np.array(live, dtype=float) - x), initial=np.inf) * 0.25 < d:
+                continue
+            close = np.nonzero((which == b) & (np.abs(s0 - x) < 4.0 * d) & (np.abs(s0 - x) > 1e-8 * abs(x)))[0]
+            gap = s0[close] - x
+            good[m] = bool(np.all(np.abs((damped[close] - t[m]) - gap) <= 0.25 * np.abs(gap)))
         n_steps = steps
         while not good.all():
             bad = np.nonzero(~good)[0]

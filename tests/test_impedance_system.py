@@ -475,3 +475,35 @@ def test_campbell_root_meeting_a_pole_of_four_equal_rods_is_factored_without_a_f
     assert tracked.full_solves == 2
     for a, b in zip(tracked.roots, scratch.roots):
         np.testing.assert_allclose([r.s for r in a], [r.s for r in b], rtol=1e-9)
+
+
+def test_damping_continuation_of_neighbours_moved_alike_matches_a_fine_homotopy(monkeypatch):
+    # at 0.2 rad/s two roots of the six-rod craft's (Omega1, Omega2) block lie 0.03 rad/s
+    # apart and damping moves both by 0.008: accepted from one solve at full damping (their
+    # difference changes by 2e-4), with no damping steps, and equal to a fine continuation
+    # (32 steps of the damping scale per root, each solved on its block's determinant)
+    from conftest import six_rod_craft
+    import spinstab.impedance.roots as roots
+    from spinstab.impedance.roots import CharacteristicFunction, RootFinder, _plain, _secant
+    system = set_parameter(six_rod_craft(), "spin_rate", 0.2)
+    finder = RootFinder(system, 9.0)
+    u = np.array(finder.undamped_roots())
+    scales = []
+    real_model = roots.ImpedanceModel
+
+    def counting(sy, damping_scale=1.0):
+        scales.append(damping_scale)
+        return real_model(sy, damping_scale)
+
+    monkeypatch.setattr(roots, "ImpedanceModel", counting)
+    s, ok = finder.continue_in_damping(u, finder.root_blocks)
+    assert ok.all() and all(a in (0.0, 1.0) for a in scales)
+    pair = [i for i, x in enumerate(u) if 1.29 < x.imag < 1.34]
+    assert len(pair) == 2 and finder.root_blocks[pair[0]] == finder.root_blocks[pair[1]] == (0, 1)
+    for i in pair:
+        x = u[i]
+        for alpha in np.linspace(0, 1, 33)[1:]:
+            D = CharacteristicFunction(real_model(system, damping_scale=alpha), block=finder.root_blocks[i])
+            x, conv = _secant(_plain(D), x, x * (1 + 1e-6) + 1e-9)
+            assert conv
+        assert s[i] == pytest.approx(x, rel=1e-12)
