@@ -508,23 +508,51 @@ class RadialRodSolver:
                                  f"(eps = {self.epsilon:g}, tau W = {self.tau_w:g})")
         return complex(x)
 
-    def refine_pole(self, p0: complex, plane: str) -> tuple:
-        """The damped decoupled root p = s/W nearest a close estimate p0 (one secant solve).
+    def refine_poles(self, p0, planes) -> tuple:
+        """The damped decoupled roots p = s/W nearest close estimates p0 (one vectorised secant solve).
 
-        For tracking a pole along a parameter sweep (the estimate extrapolated
-        from neighbouring parameter values). Returns (p, converged).
+        For tracking poles along a parameter sweep (the estimates extrapolated
+        from neighbouring parameter values): the secant iteration of
+        :meth:`damped_pole`'s last damping step on the reciprocal of a generic
+        response, for all estimates together (one batched solve per
+        iteration), with the coefficient count verified for the largest |p0|.
+
+        Parameters
+        ----------
+        p0 : array_like of complex, shape (m,)
+        planes : sequence of {"equatorial", "meridian"}, length m
+
+        Returns
+        -------
+        p : ndarray of complex, shape (m,)
+        converged : ndarray of bool, shape (m,)
         """
-        shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
-        n = self.coefficients_needed(2.0 ** np.ceil(np.log2(max(abs(p0), 1e-3))), shift)
+        x1 = np.atleast_1d(np.asarray(p0, dtype=complex)).copy()
+        shift = np.array([{"equatorial": 1.0, "meridian": 0.0}[pl] for pl in planes])
+        pmax = 2.0 ** np.ceil(np.log2(max(np.abs(x1).max(), 1e-3)))
+        n = max(self.coefficients_needed(pmax, sh) for sh in set(shift.tolist()))
         P, Q, R, _, _ = self._operators(n)
+        u, b = self._generic_vectors(n)
 
-        def matrix(p):
-            return self.epsilon * (1.0 + self.tau_w * p) * P + Q + (p * p - shift) * R
+        def q(x, sel):
+            L = (self.epsilon * (1.0 + self.tau_w * x))[:, None, None] * P + Q \
+                + (x * x - shift[sel])[:, None, None] * R
+            return 1.0 / (np.linalg.solve(L, np.broadcast_to(b[:, None], L.shape[:-1] + (1,)))[..., 0] @ u)
 
-        x, ok = _secant_zero(_reciprocal_response(matrix, n), complex(p0), complex(p0) * (1 + 1e-7),
-                             tol=1e-13, maxit=50)
-        return complex(x), ok
-
+        every = np.arange(x1.size)
+        x0 = x1 * (1 + 1e-7)
+        f0, f1 = q(x0, every), q(x1, every)
+        done = np.zeros(x1.shape, bool)
+        for _ in range(50):
+            act = ~done & (f1 != f0)
+            if not act.any():
+                break
+            i = every[act]
+            x2 = x1[i] - f1[i] * (x1[i] - x0[i]) / (f1[i] - f0[i])
+            x0[i], f0[i], x1[i] = x1[i], f1[i], x2
+            f1[i] = q(x2, i)
+            done[i] = np.abs(x1[i] - x0[i]) <= 1e-13 * np.abs(x1[i])
+        return x1, done
 
 def _round4(x) -> int:
     """x rounded up to a multiple of 4 (coefficient counts), at least 16."""

@@ -114,6 +114,15 @@ def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None =
     return out
 
 
+def _damped_axial_pole(fr, W, damping, near):
+    """The damped decoupled root (rad/s, Im >= 0) of an axial rod nearest ``near`` (closed form)."""
+    rod = fr.rod
+    wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
+        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+    cands = np.array([complex(c.real, abs(c.imag)) for w in wn for c in damped_axial_poles(w, W, damping)])
+    return cands[np.argmin(np.abs(cands - near))]
+
+
 def _axial_decoupled(fr, W, count):
     """|omega_n - W|, omega_n + W (rad/s, ascending) of an axial rod, n = 1..count."""
     rod = fr.rod
@@ -578,12 +587,7 @@ class RootFinder:
         if kind == RADIAL:
             sp = self.W * solver.damped_pole(wp / self.W, plane)
         else:
-            rod = fr.rod
-            wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
-                rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
-            cands = [c for w in wn for c in damped_axial_poles(w, self.W, rod.damping)]
-            c = min(cands, key=lambda z: abs(complex(z.real, abs(z.imag)) - 1j * wp))
-            sp = complex(c.real, abs(c.imag))
+            sp = _damped_axial_pole(fr, self.W, fr.rod.damping, 1j * wp)
         self._damped_pole_cache[key] = sp
         return sp
 
@@ -1121,27 +1125,28 @@ class _Tracker:
         sp = self._extrapolate(x, 2).copy()
         poles = self._poles(model, self._extrapolate(x, 3))
         kk = np.zeros(pred.shape)
-        refined = {}  # roots next to the same pole (equal rods share a solver) refine it once
+        # the damped poles factored out, refined from their extrapolation: radial ones per
+        # solver in one vectorised solve (roots next to the same pole share it: equal rods
+        # share a solver), axial ones in closed form
+        requests = {}
+        for j, info in enumerate(self.pole):
+            if info is not None and model._rods[info[0]][0] == RADIAL:
+                solver = model._rods[info[0]][2]
+                keys = requests.setdefault(id(solver), (solver, {}))[1]
+                keys.setdefault((info[1], np.round(sp[j], 9)), []).append(j)
+        for solver, keys in requests.values():
+            p, ok = solver.refine_poles([key[1] / W for key in keys], [key[0] for key in keys])
+            if not ok.all():
+                return None
+            for pj, js in zip(p, keys.values()):
+                sp[js] = pj * W
         for j, info in enumerate(self.pole):
             if info is None:
                 continue
             i, plane, k = info
-            kind, fr, solver, _, _ = model._rods[i]
-            if kind == RADIAL:
-                key = (id(solver), plane, np.round(sp[j], 9))
-                if key not in refined:
-                    refined[key] = solver.refine_pole(sp[j] / W, plane)
-                p, ok = refined[key]
-                if not ok:
-                    return None
-                sp[j] = p * W
-            else:
-                rod = fr.rod
-                wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
-                    rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
-                cands = np.array([complex(c.real, abs(c.imag)) for w in wn
-                                  for c in damped_axial_poles(w, W, rod.damping * model.damping_scale)])
-                sp[j] = cands[np.argmin(np.abs(cands - sp[j]))]
+            kind, fr, _, _, _ = model._rods[i]
+            if kind != RADIAL:
+                sp[j] = _damped_axial_pole(fr, W, fr.rod.damping * model.damping_scale, sp[j])
             kk[j] = k
             # a root next to a pole moves with it: predicted at its (extrapolated) offset
             offset = sum(w * (h[1][j] - h[2][j]) for w, h in zip(self._weights(x), self.history))
@@ -1272,12 +1277,7 @@ class _Tracker:
         if kind == RADIAL:
             sp = W * solver.damped_pole(poles[q] / W, plane)
         else:
-            rod = fr.rod
-            wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
-                rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
-            cands = [c for wv in wn for c in damped_axial_poles(wv, W, rod.damping * model.damping_scale)]
-            c = min(cands, key=lambda z: abs(complex(z.real, abs(z.imag)) - 1j * poles[q]))
-            sp = complex(c.real, abs(c.imag))
+            sp = _damped_axial_pole(fr, W, fr.rod.damping * model.damping_scale, 1j * poles[q])
         self.pole[j] = (rod_i, plane, k)
         for h in self.history:
             h[2][j] = sp + 1j * (h[3][q] - poles[q])

@@ -243,3 +243,15 @@ def test_decoupled_near_refines_estimates_to_the_eigensolver_frequencies():
         np.testing.assert_allclose(near, ref, rtol=1e-13)
         far = RadialRodSolver(0.0853, 0.16, 0.16).decoupled_near(ref * np.array([1.0, 2.5, 1.0]), plane)
         np.testing.assert_allclose(far, ref, rtol=1e-13)
+
+
+def test_refine_poles_from_close_estimates_reproduces_the_damping_continuation():
+    # self-consistency: the sweep's vectorised refinement (both planes in one solve, from
+    # estimates 1e-6 off) lands on the damped decoupled roots that damped_pole continues
+    # from the undamped frequencies in damping steps
+    solver = RadialRodSolver(0.0853, 0.16, 0.16, 0.015)
+    planes = [pl for pl in ("meridian", "equatorial") for _ in range(3)]
+    ref = np.array([solver.damped_pole(w, pl) for pl in ("meridian", "equatorial") for w in solver.decoupled(pl, 3)])
+    p, ok = RadialRodSolver(0.0853, 0.16, 0.16, 0.015).refine_poles(ref * (1 + 1e-6), planes)
+    assert ok.all()
+    np.testing.assert_allclose(p, ref, rtol=1e-14)
