@@ -1099,12 +1099,15 @@ class _Tracker:
         sl = np.array([h[4] for h in self.history])  # (values, roots)
         known = np.isfinite(sl)
         out = np.full(sl.shape[1], np.nan + 0j)
-        # roots known at the last `used` values (the rest: at fewer, or not at the last)
-        for used in range(len(xs), 0, -1):
-            sel = known[-used:].all(axis=0) & np.isnan(out)
-            if sel.any():
-                w = _lagrange(xs[-used:], x)
-                out[sel] = sum(wi * sl[len(xs) - used + i, sel] for i, wi in enumerate(w))
+        # roots grouped by the values where their slope is known (a root that converged
+        # in one Newton step has none measured there: its earlier ones are used)
+        patterns = {}
+        for r in range(sl.shape[1]):
+            patterns.setdefault(tuple(np.nonzero(known[:, r])[0]), []).append(r)
+        for rows, cols in patterns.items():
+            if rows:
+                w = _lagrange([xs[i] for i in rows], x)
+                out[cols] = sum(wi * sl[i, cols] for wi, i in zip(w, rows))
         return out
 
     def _extrapolate(self, x, k):
