@@ -258,6 +258,30 @@ class RadialRodSolver:
         n = self.coefficients_needed(pmax, shift)
         return self._solve_n(n, p, shift)[0], n
 
+    def _solve_both(self, p):
+        """Both planes' coefficients in one batched solve (few points, damped or off the axes).
+
+        The same matrices and LAPACK solves as :meth:`_solve` per plane (results
+        identical), one call instead of two; None where the per-plane paths
+        apply (Schur batches, real arithmetic, different coefficient counts).
+        """
+        if p.size == 0 or (self.tau_w == 0.0 and (p.size >= SCHUR_MIN_POINTS or not np.any(p.real))):
+            return None
+        pmax = float(np.abs(p).max())
+        pmax = 2.0 ** np.ceil(np.log2(pmax)) if pmax > 0 else 0.0
+        n = self.coefficients_needed(pmax, 1.0)
+        if self.coefficients_needed(pmax, 0.0) != n or 2 * p.size * n * n > 4e6:
+            return None
+        _, _, _, rhs, _ = self._operators(n)
+        pp = np.concatenate([p, p])
+        shift = np.repeat([1.0, 0.0], p.size)
+        P, Q, R, _, _ = self._operators(n)
+        L = (self.epsilon * (1.0 + self.tau_w * pp))[:, None, None] * P + Q + (pp * pp - shift)[:, None, None] * R
+        a = np.linalg.solve(L, np.broadcast_to(rhs, L.shape[:-1] + (2,)))
+        if not np.all(np.isfinite(a)):
+            return None  # the per-plane path reports it
+        return (a[:p.size], n), (a[p.size:], n)
+
     def z_integrals(self, p) -> np.ndarray:
         """Deflection integrals Z1..Z8 (eq. 17 with tip mass) at p = s/W.
 
@@ -273,8 +297,9 @@ class RadialRodSolver:
         p = np.asarray(p, dtype=complex)
         flat = p.reshape(-1)
         out = np.empty((flat.size, 8), dtype=complex)
+        both = self._solve_both(flat)
         for plane, shift in ((0, 1.0), (1, 0.0)):
-            a, n = self._solve(flat, shift)
+            a, n = both[plane] if both else self._solve(flat, shift)
             g = self._operators(n)[4]
             # (<y*>, <y**>, <(rho+x) y*>, <(rho+x) y**>)
             out[:, 4 * plane + 0] = a[:, :, 0] @ g[0]
