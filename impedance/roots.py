@@ -35,7 +35,10 @@ Algorithm:
    largest hub participation (:meth:`RootFinder.participation`).
 
 Along a parameter (:func:`campbell`, :func:`track_roots`) the roots are
-continued from one value to the next, with periodic full solves merged in.
+continued from one value to the next (Newton starts from extrapolated slopes,
+the decoupled frequencies followed, poles a root comes close to probed and
+factored out, the nutation pair followed through the origin at a stability
+limit), with periodic full solves merged in.
 
 Known limitation: two roots closer than one scan cell whose extremum is not
 on the side of zero at the cell's ends (e.g. a pair 1e-4 apart next to a
@@ -1357,8 +1360,12 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
     kept); fresh roots the continuation did not have (they entered the band,
     or an earlier scan missed them) are continued backwards to the previous
     full solve, and where that fails those values are solved from scratch.
-    The nutation mode is the one identified by the full solves and
-    continued in between.
+    After a restart, the roots of every block that gained roots are continued
+    backwards while that adds roots to the earlier values. The nutation mode
+    is the one identified by the first full solve and continued (through the
+    origin at a stability limit: :meth:`_Tracker._origin_pair`); later full
+    solves confirm it (the fresh root equal to it) or identify it afresh.
+    Details and the tests behind each rule: DERIVATION.md, "Root finding".
 
     Parameters
     ----------
