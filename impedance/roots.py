@@ -539,10 +539,10 @@ class RootFinder:
         crossing = []
         if brackets:
             # to round-off for an undamped system (final roots); a damped system's roots
-            # are only the starts of the damping continuation (solved there to 1e-14)
+            # are only the starts of the damping continuation (solved there to 1e-14): 1e-9
             xs = _illinois(g_of(brackets), [b[2] for b in brackets], [b[3] for b in brackets],
                            [b[4] for b in brackets], [b[5] for b in brackets],
-                           xtol=1e-12 if self.damped_any else 1e-15)
+                           xtol=1e-9 if self.damped_any else 1e-15)
             crossing = [(b[0], b[1], x) for b, x in zip(brackets, xs)]
         out, blocks = [], []
         for bi in range(nb):
