@@ -866,23 +866,8 @@ class RootFinder:
         metric = G * np.abs(v) ** 2
         return P * (metric[:, 0] + metric[:, 1]) / metric.sum(axis=1)
 
-    def solve(self, nutation_hint: complex | None = None) -> FrequencyResult:
-        """Roots in the band (see the module docstring); ``self.found`` keeps them as found.
-
-        ``nutation_hint``: the nutation root at this system as continued along
-        a parameter path from a system where it was identified (rad/s, Im >=
-        0; :func:`track_roots`): the root that equals it to 1e-7 is the
-        nutation, without the continuation from the rigid body (which is run
-        where none does).
-        """
+    def solve(self) -> FrequencyResult:
         undamped = np.array(self.undamped_roots(), dtype=complex)
-        if nutation_hint is not None and undamped.size:
-            s_all, ok = self.continue_in_damping(undamped, self.root_blocks)
-            up = np.array([complex(x.real, abs(x.imag)) for x in s_all])
-            hint = complex(nutation_hint.real, abs(nutation_hint.imag))
-            d = np.abs(up - hint)
-            if np.all(ok) and d.min() <= 1e-7 * max(abs(hint), 1e-9 * self.W):
-                return self._result(s_all, undamped, int(np.argmin(d)))
         # the nutation mode: the root continued from the rigid-body nutation as the rods'
         # elastic parts are switched on; if that continuation fails, the root with the
         # largest hub transverse-rotation participation
@@ -912,9 +897,6 @@ class RootFinder:
         if not np.all(ok):
             bad = undamped[~ok]
             raise NumericalError(f"root continuation in damping did not converge from s = {bad[:3]}")
-        return self._result(s_all, undamped, i_nut)
-
-    def _result(self, s_all, undamped, i_nut):
         # the roots as found (before sorting), for tracking them along a parameter (campbell)
         self.found = {"s": s_all, "undamped": undamped, "blocks": list(self.root_blocks), "nutation": i_nut}
         result = [Root(complex(x.real, abs(x.imag)), "nutation" if i == i_nut else "rod")
@@ -1406,9 +1388,9 @@ def _track(system, path, values, max_frequency, check_every):
     models = [None] * len(values)  # per value: the damped model of its system
     solved = set()                 # values solved from scratch
 
-    def full(i, hint=None):
+    def full(i):
         finder = RootFinder(systems[i], max_frequency)
-        finder.solve(hint)
+        finder.solve()
         solved.add(i)
         models[i] = finder.damped
         return finder
@@ -1479,9 +1461,8 @@ def _track(system, path, values, max_frequency, check_every):
             tracker, last = _Tracker(finder, values[i]), i
             continue
         # a full solve: the union of the fresh roots and the continued ones (the scan can
-        # miss a root of a tight cluster next to a pole that the continuation kept); the
-        # continued nutation identifies the fresh one where they agree
-        finder = full(i, res[0][res[1]] if res is not None and res[1] >= 0 else None)
+        # miss a root of a tight cluster next to a pole that the continuation kept)
+        finder = full(i)
         fresh = dict(finder.found)
         merged, _ = union(fresh, state(tracker, res)) if res is not None else (fresh, [])
         out[i] = merged

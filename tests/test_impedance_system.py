@@ -507,23 +507,3 @@ def test_damping_continuation_of_neighbours_moved_alike_matches_a_fine_homotopy(
             x, conv = _secant(_plain(D), x, x * (1 + 1e-6) + 1e-9)
             assert conv
         assert s[i] == pytest.approx(x, rel=1e-12)
-
-
-def test_nutation_hint_identifies_the_same_root_as_the_rigid_body_continuation(monkeypatch):
-    # a full solve inside a sweep is handed the continued nutation: the root equal to it is
-    # the nutation without continuing from the rigid body; a hint that matches no root falls
-    # back to that continuation; both give the identification of a plain solve
-    from conftest import six_rod_craft
-    from spinstab.impedance.roots import RootFinder
-    system = six_rod_craft()
-    plain = RootFinder(system).solve()
-    calls = []
-    original = RootFinder.nutation_root
-    monkeypatch.setattr(RootFinder, "nutation_root", lambda self, *a: calls.append(1) or original(self, *a))
-    hinted = RootFinder(system).solve(nutation_hint=complex(plain.nutation.growth_rate, plain.nutation.frequency))
-    assert not calls
-    wrong = RootFinder(system).solve(nutation_hint=0.5 + 3.0j)
-    assert calls
-    for res in (hinted, wrong):
-        assert [r.kind for r in res.roots] == [r.kind for r in plain.roots]
-        assert res.nutation.frequency == plain.nutation.frequency
