@@ -3,8 +3,8 @@
 Run:  OMP_NUM_THREADS=1 python benchmarks/bench_impedance.py [--repeat 7]
 
 Prints the median (and min) of repeated runs of: a margin evaluation (<= 5 ms),
-the critical spin rate to 1e-10 (<= 50 ms), the roots in the default band (7, the issue
-asks for the three lowest: <= 50 ms), a 100-speed Campbell sweep (<= 1 s; continued, and
+the critical spin rate to 1e-10 (<= 50 ms), the roots in the default band (7) and the
+three lowest (band to 5% above the third; <= 50 ms), a 100-speed Campbell sweep (<= 1 s; continued, and
 for reference every speed from scratch), and rotating-cantilever frequencies to 1e-9
 beside pybmodes (optional; >= 10x faster than pybmodes at its default accuracy) when it
 is installed: errors against the Hodges-Rutkowski / Wright table, spinstab's n vs 2n
@@ -65,6 +65,10 @@ def main():
 
     med, mn, fr = timeit(lambda: natural_frequencies(system, max_frequency=None), max(3, args.repeat // 2))
     rows.append((f"roots in the default band ({len(fr.roots)} roots)", med, mn, 50e-3))
+    # the issue's "three lowest roots": the band up to 5% above the third
+    band3 = 1.05 * sorted(r.frequency for r in fr.roots)[2]
+    med, mn, fr3 = timeit(lambda: natural_frequencies(system, max_frequency=band3), max(3, args.repeat // 2))
+    rows.append((f"three lowest roots (band {band3:.3g} rad/s, {len(fr3.roots)} roots)", med, mn, 50e-3))
 
     speeds = np.linspace(0.2, 3.0, 100)
 
@@ -98,8 +102,11 @@ def main():
     # former (1e-7), and roots per speed (the scan can miss one of a tight pair next to a pole)
     missing = sum(int(np.min(np.abs(np.array([r.s for r in a]) - x.s)) > 1e-7 * abs(x.s))
                   for a, b in zip(camp.roots, scratch.roots) for x in b)
+    nut = max(abs(complex(a.growth_rate, a.frequency) - complex(b.growth_rate, b.frequency))
+              for a, b in zip(camp.nutation, scratch.nutation))
     print(f"Campbell: {sum(map(len, camp.roots))} roots continued, {sum(map(len, scratch.roots))} from scratch; "
-          f"from-scratch roots not in the continued sweep: {missing}")
+          f"from-scratch roots not in the continued sweep: {missing}; nutation: max difference {nut:.1e} rad/s, "
+          f"directions {'equal' if [a.direction for a in camp.nutation] == [b.direction for b in scratch.nutation] else 'DIFFER'}")
     rotating_cantilever_comparison(args.repeat)
 
 

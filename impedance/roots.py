@@ -1344,9 +1344,9 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
     full solve, and where that fails those values are solved from scratch.
     After a restart, the roots of every block that gained roots are continued
     backwards while that adds roots to the earlier values. The nutation mode
-    is the one identified by the first full solve and continued (through the
-    origin at a stability limit: :meth:`_Tracker._origin_pair`); later full
-    solves confirm it (the fresh root equal to it) or identify it afresh.
+    is the one identified by the full solves (continued from the rigid body)
+    and continued in between (through the origin at a stability limit:
+    :meth:`_Tracker._origin_pair`).
     Details and the tests behind each rule: DERIVATION.md, "Root finding".
 
     Parameters
