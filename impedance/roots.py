@@ -242,7 +242,7 @@ def _band_grid(poles, wmax, n=600):
     g = [np.linspace(wmax * 1e-4, wmax, n)]
     for p in np.unique(np.round(poles, 12)):
         if 0 < p < wmax * 1.5:
-            d = p * np.logspace(-12, -0.5, 16)
+            d = p * np.concatenate([np.logspace(-12, -0.5, 16), np.logspace(-5, -1, 25)])
             g += [p - d, p + d]
     g = np.concatenate(g)
     g = g[(g > 0) & (g <= wmax)]

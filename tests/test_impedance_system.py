@@ -507,3 +507,25 @@ def test_damping_continuation_of_neighbours_moved_alike_matches_a_fine_homotopy(
             x, conv = _secant(_plain(D), x, x * (1 + 1e-6) + 1e-9)
             assert conv
         assert s[i] == pytest.approx(x, rel=1e-12)
+
+
+@pytest.mark.parametrize("spin_rate", [0.612, 0.636, 0.66])
+def test_tight_pair_next_to_a_pole_of_four_equal_rods_is_found(spin_rate):
+    # the wire-boom craft's (Omega1, Omega2) block has two roots 1e-3 and 1.4e-3 above a pole of
+    # its four equal booms (0.04% apart): both in one cell of the former pole grid (points a
+    # factor 5.8 apart), whose derivative test the pole's growth hid; the grid is now denser
+    # (factor 1.5) from 1e-5 to 1e-1 off every pole. The pair moves with the spin rate: the
+    # reference is a from-scratch secant on the block determinant from the scan's values
+    from spinstab.impedance.roots import CharacteristicFunction, RootFinder, _plain, _secant
+    system = set_parameter(load_system(EXAMPLES / "false_stability_radial_booms.toml"), "spin_rate", spin_rate)
+    finder = RootFinder(system, 5.4)
+    u = np.array(finder.undamped_roots())
+    poles = [p for p in finder.poles if 4.2 < p < 4.6]
+    pair = [(x, b) for x, b in zip(u, finder.root_blocks)
+            if b == (0, 1) and any(0 < x.imag / p - 1 < 3e-3 for p in poles)]
+    assert len(pair) == 2
+    D = CharacteristicFunction(finder.undamped, block=(0, 1))
+    for x, _ in pair:
+        ref, ok = _secant(_plain(D), x * (1 + 1e-9), x * (1 + 2e-9), tol=1e-15)
+        # (a damped craft's undamped roots are the starts of the damping continuation: 1e-9)
+        assert ok and abs(ref - x) <= 1e-9 * abs(x)
