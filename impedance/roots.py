@@ -1427,6 +1427,19 @@ def _track(system, path, values, max_frequency, check_every):
         merged["s"], merged["undamped"] = np.array(merged["s"]), np.array(merged["undamped"])
         return merged, new
 
+    def nutation_of(o):
+        return complex(o["s"][o["nutation"]].real, abs(o["s"][o["nutation"]].imag)) if o["nutation"] >= 0 else None
+
+    def same_root(a, b):
+        a = complex(a.real, abs(a.imag))
+        return b is not None and abs(a - b) <= 1e-7 * max(abs(b), 1e-300)
+
+    def rescan(lo, hi):
+        """Values lo..hi-1 solved from scratch (merged with the continued roots; their nutation)."""
+        for k in range(lo, hi):
+            if k not in solved:
+                out[k], _ = union(dict(full(k).found), out[k])
+
     def subset(found, idx):
         return {"s": found["s"][idx], "undamped": np.asarray(found["undamped"])[idx], "nutation": -1,
                 "blocks": [found["blocks"][j] for j in idx]}
@@ -1442,6 +1455,14 @@ def _track(system, path, values, max_frequency, check_every):
                 continue
             finder = full(i)
             out[i] = dict(finder.found)
+            # the nutation identified afresh, continued one value back: another root than the
+            # continued nutation there means the identity changed branch in between (a veering
+            # with a rod mode): that stretch is identified by full solves
+            if i - 1 > last and out[i]["nutation"] >= 0:
+                probe = _Tracker(finder, values[i], found=subset(out[i], [out[i]["nutation"]]))
+                r = probe.step(systems[i - 1], values[i - 1])
+                if r is not None and not same_root(r[0][0], nutation_of(out[i - 1])):
+                    rescan(last + 1, i)
             # a block with more roots than the continuation held: roots appeared (next to a
             # pole, where the earlier scan missed them, or from above the band); its roots are
             # continued backwards while that adds roots the earlier values lack
@@ -1466,6 +1487,10 @@ def _track(system, path, values, max_frequency, check_every):
         fresh = dict(finder.found)
         merged, _ = union(fresh, state(tracker, res)) if res is not None else (fresh, [])
         out[i] = merged
+        # the continued nutation is not the one identified afresh (the identity changed
+        # branch in between, at a veering with a rod mode): that stretch by full solves
+        if res is not None and res[1] >= 0 and not same_root(res[0][res[1]], nutation_of(fresh)):
+            rescan(last + 1, i)
         # fresh roots the continuation did not have (they entered the band, or the earlier
         # scan missed them): continued backwards to the previous full solve
         _, new = union(state(tracker, res), fresh) if res is not None else (None, list(range(len(fresh["s"]))))

@@ -12,7 +12,7 @@ from spinstab.impedance import (ImpedanceModel, critical_values, decoupled_frequ
 from spinstab.impedance.axial import cantilever_eigenvalues
 from spinstab.impedance.roots import CharacteristicFunction
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, ROOT
 from quasistatic import quasistatic_margin_matrix
 
 
@@ -529,3 +529,21 @@ def test_tight_pair_next_to_a_pole_of_four_equal_rods_is_found(spin_rate):
         ref, ok = _secant(_plain(D), x * (1 + 1e-9), x * (1 + 2e-9), tol=1e-15)
         # (a damped craft's undamped roots are the starts of the damping continuation: 1e-9)
         assert ok and abs(ref - x) <= 1e-9 * abs(x)
+
+
+def test_campbell_nutation_is_the_rigid_body_continuation_where_its_branch_changes():
+    # past its stability limit the unsymmetric axial craft's nutation, continued from the rigid
+    # body at each spin rate, is another branch (a 1.7 rad/s root from 2.66 rad/s on) than the
+    # one continued along the spin rate: full solves that identify another root than the
+    # continued one have the stretch before them identified by full solves, so the sweep's
+    # nutation equals the from-scratch one at every spin rate
+    from spinstab.comparisons.cases import load_case
+    from spinstab.impedance import campbell
+    system = load_case(ROOT / "comparisons" / "cases" / "nonsymmetric_axial_free.toml").system
+    speeds = np.linspace(2.3, 3.0, 11)
+    tracked = campbell(system, speeds)
+    scratch = campbell(system, speeds, check_every=1)
+    assert max(n.frequency for n in scratch.nutation) > 1.0 > min(n.frequency for n in scratch.nutation)
+    np.testing.assert_allclose([n.frequency for n in tracked.nutation], [n.frequency for n in scratch.nutation],
+                               rtol=1e-9, atol=1e-12)
+    assert [n.direction for n in tracked.nutation] == [n.direction for n in scratch.nutation]
