@@ -818,6 +818,7 @@ class RootFinder:
         s = self.rigid_nutation_frequency()
         if abs(s) < 1e-12 * self.W:
             s = 1e-6j * self.W
+        reach = min([self.W] + [p for p in self.poles if p > 0])  # D is analytic for |s| below
         g, dg = 0.0, 1.0 / steps
         g_prev, s_prev = None, None
         jumped = False
@@ -829,6 +830,13 @@ class RootFinder:
             # linear predictor: carries the root across a crossing with a root of a
             # decoupled subsystem (there the secant alone may take either branch)
             guess = s if g_prev is None else s + (s - s_prev) * (g1 - g) / (g - g_prev)
+            # near the origin (the path can pass through it: the pair meets on the real axis)
+            # the start is the pair's zero of D in a disk that holds nothing else (radius 3x
+            # the moduli, at most half the nearest pole or W; other roots there: no estimate)
+            rho = 3.0 * max(abs(s), abs(guess))
+            if rho <= 0.5 * reach:
+                near = _origin_pair(D, rho)
+                guess = guess if near is None else near
             s1, ok = _secant(_plain(D), guess, guess * (1 + 1e-6) + 1e-9j * self.W, tol=tol)
             if ok:
                 ok = hub_null_vector(s1, _Scaled(self.undamped, g1))[1] >= 0.05
@@ -1242,17 +1250,7 @@ class _Tracker:
         rho = 3.0 * max(abs(last), abs(pred[j]))
         if not rho <= 0.5 * R:
             return None
-        z = rho * np.exp(2j * np.pi * np.arange(m) / m)
-        v = dets(z, np.full(m, self.which[j]))
-        if not np.all(np.isfinite(v)):
-            return None
-        c = np.fft.fft(v) / m  # c[n] = a_n rho^n: D(rho u) = sum c[n] u^n
-        u = np.roots(c[::-1])
-        u = u[np.abs(u) < 0.9]
-        if u.size != 2:
-            return None
-        upper = u[u.imag > 1e-9]
-        return rho * (upper[0] if upper.size == 1 else u[np.argmax(u.real)].real + 0j)
+        return _origin_pair(lambda z: dets(z, np.full(z.size, self.which[j])), rho, m)
 
     def _close_poles(self, model, j, idx, poles, w, sp_step):
         """Handle the poles ``idx`` that root j (at frequency w) came within 2% of; False: restart.
@@ -1307,6 +1305,30 @@ class _Tracker:
         self.pole = [self.pole[j] for j in keep]
         self.ignore = [self.ignore[j] for j in keep]
         self.history = [(x, s[keep], sp[keep], poles, sl[keep]) for x, s, sp, poles, sl in self.history]
+
+
+def _origin_pair(D, rho, m=16):
+    """The nutation of the pair of zeros of D in the disk |s| < rho (None if not exactly two).
+
+    D (vectorised in s) must be analytic in a disk a little larger than rho
+    (no pole): its Taylor coefficients are an FFT of ``m`` values on the
+    circle (aliasing ~ (rho / R)^m for the nearest singularity R), and the
+    polynomial's zeros within 0.9 rho are taken. Of a complex pair the one
+    with Im > 0, of a real pair the one with the larger real part (the
+    convention of the full solves). An estimate, for a secant to refine.
+    """
+    z = rho * np.exp(2j * np.pi * np.arange(m) / m)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        v = D(z)
+    if not np.all(np.isfinite(v)):
+        return None
+    c = np.fft.fft(v) / m  # c[n] = a_n rho^n: D(rho u) = sum c[n] u^n
+    u = np.roots(c[::-1])
+    u = u[np.abs(u) < 0.9]
+    if u.size != 2:
+        return None
+    upper = u[u.imag > 1e-9]
+    return rho * (upper[0] if upper.size == 1 else u[np.argmax(u.real)].real + 0j)
 
 
 def _lagrange(xs, x):

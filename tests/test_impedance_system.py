@@ -531,19 +531,55 @@ def test_tight_pair_next_to_a_pole_of_four_equal_rods_is_found(spin_rate):
         assert ok and abs(ref - x) <= 1e-9 * abs(x)
 
 
-def test_campbell_nutation_is_the_rigid_body_continuation_where_its_branch_changes():
-    # past its stability limit the unsymmetric axial craft's nutation, continued from the rigid
-    # body at each spin rate, is another branch (a 1.7 rad/s root from 2.66 rad/s on) than the
-    # one continued along the spin rate: full solves that identify another root than the
-    # continued one have the stretch before them identified by full solves, so the sweep's
-    # nutation equals the from-scratch one at every spin rate
-    from spinstab.comparisons.cases import load_case
+def test_campbell_nutation_follows_the_full_solves_where_their_identification_changes_branch(monkeypatch):
+    # the nutation is the root the full solves identify (continued from the rigid body); where
+    # that identification moves to another branch between two full solves (past a stability
+    # limit, or at a veering with a rod mode), the continued root is not it: the stretch before
+    # such a full solve is identified by full solves. Orchestration test: above 1.2 W0 the full
+    # solves are made to name the lowest rod root instead; the sweep must agree at every value
     from spinstab.impedance import campbell
-    system = load_case(ROOT / "comparisons" / "cases" / "nonsymmetric_axial_free.toml").system
-    speeds = np.linspace(2.3, 3.0, 11)
+    from spinstab.impedance.roots import RootFinder
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    w0 = system.spin_rate
+    real_solve = RootFinder.solve
+
+    def switched(self, *args):
+        res = real_solve(self, *args)
+        if self.system.spin_rate > 1.2 * w0:
+            s = self.found["s"]
+            self.found["nutation"] = int(np.argmin(np.where(np.arange(s.size) == self.found["nutation"], np.inf,
+                                                            np.abs(s))))
+        return res
+
+    monkeypatch.setattr(RootFinder, "solve", switched)
+    speeds = w0 * np.linspace(0.8, 1.6, 21)
     tracked = campbell(system, speeds)
     scratch = campbell(system, speeds, check_every=1)
-    assert max(n.frequency for n in scratch.nutation) > 1.0 > min(n.frequency for n in scratch.nutation)
+    assert len({round(n.frequency, 6) for n in scratch.nutation[-5:]} & {round(n.frequency, 6) for n in scratch.nutation[:5]}) == 0
     np.testing.assert_allclose([n.frequency for n in tracked.nutation], [n.frequency for n in scratch.nutation],
                                rtol=1e-9, atol=1e-12)
-    assert [n.direction for n in tracked.nutation] == [n.direction for n in scratch.nutation]
+
+
+def test_nutation_continuation_through_the_origin_from_the_disk_zeros_matches_the_secant_path(monkeypatch):
+    # the six-rod craft's nutation passes through the origin as the elastic parts are switched
+    # on (the pair meets on the real axis and comes back): started from the pair's zeros of D
+    # in a disk around the origin, each elastic step converges in 3 evaluations of D (the
+    # linear predictor alone took 8-16), and lands on the root the predictor path finds
+    from conftest import six_rod_craft
+    import spinstab.impedance.roots as roots
+    from spinstab.impedance.roots import RootFinder
+    calls = []
+    real_call = roots.CharacteristicFunction.__call__
+
+    def counting(self, s):
+        calls.append(np.size(s))
+        return real_call(self, s)
+
+    monkeypatch.setattr(roots.CharacteristicFunction, "__call__", counting)
+    fast = RootFinder(six_rod_craft()).nutation_root()
+    n_fast = len(calls)
+    monkeypatch.setattr(roots, "_origin_pair", lambda D, rho, m=16: None)
+    calls.clear()
+    slow = RootFinder(six_rod_craft()).nutation_root()
+    assert n_fast <= 20 < len(calls)
+    assert abs(fast - slow) <= 1e-6 * abs(slow) and fast.imag > 0
