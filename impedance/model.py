@@ -142,7 +142,7 @@ class ImpedanceModel:
 
     def _rod_coefficients(self, fr, mass, T):
         """Eq. 18's coefficient tensor of a radial rod, rotated to body axes by eq. 21 (T C T^T)."""
-        return np.einsum("ab,kjbc,dc->kjad", T, radial_coefficients(mass, fr.rod.length, fr.h, self.W), T)
+        return T @ radial_coefficients(mass, fr.rod.length, fr.h, self.W) @ T.T  # (matmul over the 8 x 4 terms)
 
     def rod_impedance(self, index: int, s) -> np.ndarray:
         """Elastic impedance of rod ``index`` in body axes, shape np.shape(s) + (6, 6)."""

@@ -574,9 +574,12 @@ class RadialRodSolver:
                 break
             i = every[act]
             x2 = x1[i] - f1[i] * (x1[i] - x0[i]) / (f1[i] - f0[i])
+            # a step below the tolerance is the last: its end point is not evaluated
+            last = np.abs(x2 - x1[i]) <= 1e-13 * np.abs(x2)
             x0[i], f0[i], x1[i] = x1[i], f1[i], x2
-            f1[i] = q(x2, i)
-            done[i] = np.abs(x1[i] - x0[i]) <= 1e-13 * np.abs(x1[i])
+            done[i[last]] = True
+            if not last.all():
+                f1[i[~last]] = q(x2[~last], i[~last])
         return x1, done
 
 def _round4(x) -> int:
