@@ -38,6 +38,19 @@ def six_rod_craft() -> System:
     return System(spin_rate=1.5, body=Body(300.0, (250.0, 260.0, 230.0)), rods=rods, name="six-rod craft")
 
 
+def reference_workload(repeat=5):
+    """Seconds for a fixed LAPACK workload (min of repeats): the machine's speed at the time."""
+    a = np.random.default_rng(0).standard_normal((13, 24, 24)) + 0j
+    b = np.ones((13, 24, 2), dtype=complex)
+    best = np.inf
+    for _ in range(repeat):
+        t = time.perf_counter()
+        for _ in range(1000):
+            np.linalg.solve(a, b)
+        best = min(best, time.perf_counter() - t)
+    return best
+
+
 def timeit(fn, repeat):
     times = []
     for _ in range(repeat):
@@ -91,7 +104,9 @@ def main():
     med, mn, _ = timeit(cantilever, args.repeat)
     rows.append(("rotating cantilever, 3 speeds x 3 flap freqs", med, mn, None))
 
-    print(f"six-rod craft, OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}, median of repeats")
+    print(f"six-rod craft, OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}, median of repeats; "
+          f"machine reference (1000 batched solves of 13 complex 24x24 systems): {1e3 * reference_workload():.0f} ms "
+          "(it varied 100-160 ms on this shared machine: timings scale with it)")
     print(f"{'quantity':48s} {'median [ms]':>12s} {'min [ms]':>10s} {'target [ms]':>12s} {'ratio':>7s}")
     for name, med, mn, target in rows:
         t = f"{1e3 * target:12.1f}" if target else f"{'-':>12s}"
