@@ -12,7 +12,7 @@ from spinstab.impedance import (ImpedanceModel, critical_values, decoupled_frequ
 from spinstab.impedance.axial import cantilever_eigenvalues
 from spinstab.impedance.roots import CharacteristicFunction
 
-from conftest import EXAMPLES, ROOT
+from conftest import EXAMPLES
 from quasistatic import quasistatic_margin_matrix
 
 
