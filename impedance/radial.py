@@ -261,9 +261,10 @@ class RadialRodSolver:
     def _solve_both(self, p):
         """Both planes' coefficients in one batched solve (few points, damped or off the axes).
 
-        The same matrices and LAPACK solves as :meth:`_solve` per plane (results
-        identical), one call instead of two; None where the per-plane paths
-        apply (Schur batches, real arithmetic, different coefficient counts).
+        The matrices of :meth:`_solve` per plane (summed in another order: equal
+        to round-off) and one LAPACK call instead of two; None where the
+        per-plane paths apply (Schur batches, real arithmetic, different
+        coefficient counts).
         """
         if p.size == 0 or (self.tau_w == 0.0 and (p.size >= SCHUR_MIN_POINTS or not np.any(p.real))):
             return None
@@ -275,8 +276,10 @@ class RadialRodSolver:
         _, _, _, rhs, _ = self._operators(n)
         pp = np.concatenate([p, p])
         shift = np.repeat([1.0, 0.0], p.size)
-        P, Q, R, _, _ = self._operators(n)
-        L = (self.epsilon * (1.0 + self.tau_w * pp))[:, None, None] * P + Q + (pp * pp - shift)[:, None, None] * R
+        PR, Q = _stacked_operators(self.rho, self.beta, n)
+        # L = eps~ P + c R + Q for all points as one (2m x 2) @ (2 x n^2) product
+        L = (np.stack([self.epsilon * (1.0 + self.tau_w * pp), pp * pp - shift], axis=1) @ PR).reshape(-1, n, n)
+        L += Q
         a = np.linalg.solve(L, np.broadcast_to(rhs, L.shape[:-1] + (2,)))
         if not np.all(np.isfinite(a)):
             return None  # the per-plane path reports it
@@ -607,6 +610,15 @@ def _secant_zero(q, x1, x0, tol, maxit):
         if abs(x1 - x0) <= tol * abs(x1):
             return x1, True
     return x1, False
+
+
+@lru_cache(maxsize=64)
+def _stacked_operators(rho: float, beta: float, n: int):
+    """(P and R stacked as a complex (2, n*n) array, Q): L = [eps~, c] @ PR + Q for many points."""
+    P, Q, R, _, _ = _operators(rho, beta, n)
+    PR = np.stack([P, R]).reshape(2, n * n).astype(complex)
+    PR.flags.writeable = False
+    return PR, Q
 
 
 @lru_cache(maxsize=256)

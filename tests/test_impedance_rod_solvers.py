@@ -258,10 +258,11 @@ def test_refine_poles_from_close_estimates_reproduces_the_damping_continuation()
 
 
 def test_both_planes_in_one_batched_solve_equal_the_per_plane_solves(monkeypatch):
-    # self-consistency (bit for bit): one LAPACK call for both planes instead of two
+    # self-consistency: one LAPACK call for both planes instead of two, the matrices formed as
+    # one product (summed in another order: equal to round-off)
     p = np.array([0.3 + 2.0j, 0.01 + 0.7j, -0.2 + 3.1j])
     solver = RadialRodSolver(0.0853, 0.16, 0.16, 0.015)
     assert solver._solve_both(p) is not None
     both = solver.z_integrals(p)
     monkeypatch.setattr(RadialRodSolver, "_solve_both", lambda self, p: None)
-    assert np.array_equal(both, RadialRodSolver(0.0853, 0.16, 0.16, 0.015).z_integrals(p))
+    np.testing.assert_allclose(both, RadialRodSolver(0.0853, 0.16, 0.16, 0.015).z_integrals(p), rtol=1e-13)
