@@ -509,8 +509,9 @@ class RadialRodSolver:
         """The damped decoupled root p = s/W near the undamped frequency omega/W.
 
         Secant iteration in the complex plane on the reciprocal of a generic
-        response of the rod, eps (1 + tau_w p) P + Q + (p^2 - shift) R, from
-        p = j omega/W (a quadratic eigenvalue of the damped rod).
+        response of the rod, eps (1 + tau_w p) P + Q + (p^2 - shift) R (a
+        quadratic eigenvalue of the damped rod): from the first-order estimate in
+        the damping, else continued from p = j omega/W in damping steps.
         """
         shift = {"equatorial": 1.0, "meridian": 0.0}[plane]
         n = max(self.coefficients_needed(2.0 ** np.ceil(np.log2(max(omega_over_w, 1e-3))), shift), 48)
@@ -518,9 +519,31 @@ class RadialRodSolver:
         if self.tau_w == 0.0:
             return x
         P, Q, R, _, _ = self._operators(n)
+        # 1. one secant solve at full damping from the first-order estimate
+        #    p1 = j nu + tau_w dp/dtau, dp/dtau = -eps (y^T P x) / (2 y^T R x) with x, y the
+        #    right and left null vectors of the undamped rod operator at p = j nu (one LU, real),
+        #    accepted when it lands within a quarter of the first-order shift of p1 (the
+        #    second-order term is that much smaller): the mode is then the continued one
+        try:
+            lu = scipy.linalg.lu_factor(self.epsilon * P + Q + (-(omega_over_w ** 2) * (1 + 1e-10) - shift) * R,
+                                        check_finite=False)
+            u, b = self._generic_vectors(n)
+            xr, yl = scipy.linalg.lu_solve(lu, b), scipy.linalg.lu_solve(lu, u, trans=1)
+            dp = -self.epsilon * (yl @ (P @ xr)) / (2.0 * (yl @ (R @ xr)))
+        except (ValueError, np.linalg.LinAlgError):
+            dp = np.nan
+        if np.isfinite(dp) and dp != 0:
+            p1 = x + self.tau_w * dp
+
+            def full(p):
+                return self.epsilon * (1.0 + self.tau_w * p) * P + Q + (p * p - shift) * R
+
+            y, ok = _secant_zero(_reciprocal_response(full, n), p1, p1 * (1 + 1e-7), tol=1e-14, maxit=50)
+            if ok and abs(y - p1) <= 0.25 * abs(p1 - x):
+                return complex(y)
         ok = True
-        # continued from the undamped frequency in steps of the damping (8 per unit of
-        # tau omega): a single secant solve at full damping can land on another mode
+        # 2. else continued from the undamped frequency in steps of the damping (8 per unit
+        #    of tau omega): a single secant solve from j nu at full damping can land on another mode
         steps = 8 * max(1, int(np.ceil(self.tau_w * omega_over_w)))
         for alpha in np.linspace(0.0, 1.0, steps + 1)[1:]:
             tw = self.tau_w * alpha

@@ -266,3 +266,24 @@ def test_both_planes_in_one_batched_solve_equal_the_per_plane_solves(monkeypatch
     both = solver.z_integrals(p)
     monkeypatch.setattr(RadialRodSolver, "_solve_both", lambda self, p: None)
     np.testing.assert_allclose(both, RadialRodSolver(0.0853, 0.16, 0.16, 0.015).z_integrals(p), rtol=1e-13)
+
+
+@pytest.mark.parametrize("eps,rho,beta,tau_w", [(0.0853, 0.16, 0.16, 0.015), (1e-3, 0.1, 0.0, 0.05),
+                                                (2.0, 0.0, 1.5, 0.04), (0.0853, 0.16, 0.16, 0.3)])
+def test_damped_pole_from_the_first_order_estimate_equals_the_damping_continuation(eps, rho, beta, tau_w, monkeypatch):
+    # self-consistency: one secant solve at full damping from j nu + tau_w dp/dtau (dp/dtau
+    # from the undamped rod's null vectors) lands on the damped root that the continuation in
+    # damping steps reaches (where the second-order term is not small, it falls back to that)
+    import spinstab.impedance.radial as radial
+
+    solver = RadialRodSolver(eps, rho, beta, tau_w)
+    planes = [(pl, w) for pl in ("meridian", "equatorial") for w in solver.decoupled(pl, 3)]
+    fast = [solver.damped_pole(w, pl) for pl, w in planes]
+
+    def no_lu(*args, **kwargs):
+        raise ValueError("forced: the stepped continuation")
+
+    monkeypatch.setattr(radial.scipy.linalg, "lu_factor", no_lu)
+    stepped = RadialRodSolver(eps, rho, beta, tau_w)
+    ref = [stepped.damped_pole(w, pl) for pl, w in planes]
+    np.testing.assert_allclose(fast, ref, rtol=1e-13)
