@@ -521,9 +521,10 @@ class RootFinder:
                 v = g(np.concatenate([x, x * (1 + eta)]), np.concatenate([idx, idx]))
                 return (v[x.size:] - v[:x.size]) / (eta * x)
 
-            # the extremum: a zero of the derivative, bracketed by the cell
+            # the extremum: a zero of the derivative, bracketed by the cell (to 1e-9: the one-sided
+            # difference itself places it only to ~eta / 2 = 5e-8)
             xe = _illinois(gp, [c[2] for c in cells], [c[3] for c in cells], [c[6] for c in cells],
-                           [c[7] for c in cells], xtol=1e-12)
+                           [c[7] for c in cells], xtol=1e-9)
             fe = g(xe, np.arange(len(cells)))
             for c, x, fx in zip(cells, xe, fe):
                 bi, ax, a, b, fa, fb = c[:6]
