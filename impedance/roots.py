@@ -1195,29 +1195,33 @@ class _Tracker:
             return None
         bad = ~ok
         # separation: other roots of the block and their mirror images, poles (+/-); a
-        # double root's partner (within 1e-8) moves with it and does not count
+        # double root's partner (within 1e-8) moves with it and does not count. Poles of the
+        # root's block only (those not in it, and the factored one, are left out). Roots of
+        # other blocks cross freely: each root is solved on its own block; the root's own
+        # mirror images (-s, conj s: the same mode) and the origin (the structural zeros
+        # there are divided out) do not count, so that a root can pass through zero at a
+        # stability limit. (All pairs at once; then the roots in index order.)
         n = pred.size
-        for j, (x_pred, x_new) in enumerate(zip(pred, s)):
-            if bad[j]:
-                continue
-            # poles of the root's block only (those not in it, and the factored one, are left out)
-            live = np.array([q not in self.ignore[j] for q in range(poles.size)], dtype=bool)
-            # roots of other blocks cross freely: each root is solved on its own block; the
-            # root's own mirror images (-s, conj s: the same mode) and the origin (the
-            # structural zeros there are divided out) do not count, so that a root can pass
-            # through zero at a stability limit
-            mine = pred[(self.which == self.which[j]) & (np.arange(n) != j)]
-            others = np.concatenate([mine, mine.conj(), -mine, -mine.conj(), 1j * poles[live],
-                                     -1j * poles[live]])
-            d = np.abs(others - x_pred)
-            sep = np.min(d[d > 1e-8 * abs(x_pred)], initial=abs(x_pred))
-            if abs(x_new - x_pred) > 0.25 * sep:
+        live = np.ones((n, poles.size), dtype=bool)
+        for j, ig in enumerate(self.ignore):
+            live[j, [q for q in ig if q < poles.size]] = False
+        a, b = pred[:, None], pred[None, :]
+        d_roots = np.minimum.reduce([np.abs(b - a), np.abs(b.conj() - a), np.abs(-b - a), np.abs(-b.conj() - a)])
+        d_roots[~((self.which[:, None] == self.which[None, :]) & ~np.eye(n, dtype=bool))] = np.inf
+        d_poles = np.minimum(np.abs(1j * poles[None, :] - a), np.abs(-1j * poles[None, :] - a))
+        d_poles[~live] = np.inf
+        d = np.concatenate([d_roots, d_poles], axis=1)
+        d[d <= 1e-8 * np.abs(pred)[:, None]] = np.inf
+        sep = np.minimum(d.min(axis=1, initial=np.inf), np.abs(pred))
+        moved = np.abs(s - pred) > 0.25 * sep
+        close = live & (np.abs(np.abs(s)[:, None] - poles[None, :]) < 0.02 * np.abs(s)[:, None])
+        for j in np.nonzero((moved | close.any(axis=1)) & ~bad)[0]:
+            if moved[j]:
                 if not lenient:
                     return None
                 bad[j] = True
                 continue
-            close = live & (np.abs(np.abs(x_new) - poles) < 0.02 * abs(x_new))
-            if close.any() and not self._close_poles(model, j, np.nonzero(close)[0], poles, abs(x_new.imag), sp):
+            if not self._close_poles(model, j, np.nonzero(close[j])[0], poles, abs(s[j].imag), sp):
                 if not lenient:
                     return "restart"  # a root came next to a pole: its order must be found afresh
                 bad[j] = True
