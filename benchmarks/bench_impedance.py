@@ -106,7 +106,7 @@ def main():
 
     print(f"six-rod craft, OMP_NUM_THREADS={os.environ['OMP_NUM_THREADS']}, median of repeats; "
           f"machine reference (1000 batched solves of 13 complex 24x24 systems): {1e3 * reference_workload():.0f} ms "
-          "(it varied 100-160 ms on this shared machine: timings scale with it)")
+          "(it varied 93-160 ms on this shared machine: timings scale with it)")
     print(f"{'quantity':48s} {'median [ms]':>12s} {'min [ms]':>10s} {'target [ms]':>12s} {'ratio':>7s}")
     for name, med, mn, target in rows:
         t = f"{1e3 * target:12.1f}" if target else f"{'-':>12s}"
