@@ -117,20 +117,23 @@ def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None =
     return out
 
 
+def _axial_bending_frequencies(fr, count):
+    """omega_n (rad/s), n = 1..count: the axial rod's non-rotating bending frequencies, tip mass included."""
+    rod = fr.rod
+    return cantilever_eigenvalues(fr.tip_mass_ratio, count) ** 2 * np.sqrt(
+        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+
+
 def _damped_axial_pole(fr, W, damping, near):
     """The damped decoupled root (rad/s, Im >= 0) of an axial rod nearest ``near`` (closed form)."""
-    rod = fr.rod
-    wn = cantilever_eigenvalues(fr.tip_mass_ratio, 3) ** 2 * np.sqrt(
-        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
-    cands = np.array([complex(c.real, abs(c.imag)) for w in wn for c in damped_axial_poles(w, W, damping)])
+    cands = np.array([complex(c.real, abs(c.imag)) for w in _axial_bending_frequencies(fr, 3)
+                      for c in damped_axial_poles(w, W, damping)])
     return cands[np.argmin(np.abs(cands - near))]
 
 
 def _axial_decoupled(fr, W, count):
     """|omega_n - W|, omega_n + W (rad/s, ascending) of an axial rod, n = 1..count."""
-    rod = fr.rod
-    wn = cantilever_eigenvalues(fr.tip_mass_ratio, count) ** 2 * np.sqrt(
-        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+    wn = _axial_bending_frequencies(fr, count)
     return sorted(np.concatenate([np.abs(wn - W), wn + W]).tolist())
 
 
@@ -754,9 +757,8 @@ class RootFinder:
         # its block (undamped roots; those of other blocks cannot be reached, each root being
         # solved on its block's determinant) or pole in one solve, or it may have jumped to a
         # neighbour (a double root's partner, within 1e-8, moves with it and does not count)
-        def separation(x, b, quiet=()):
-            live = [wp for wp in poles if not any(abs(wp - q) <= 1e-9 * q for q in quiet)]
-            others = np.concatenate([s0[which == b], 1j * np.array(live, dtype=float)])
+        def separation(x, b):
+            others = np.concatenate([s0[which == b], 1j * poles])
             return max(np.min(np.abs(others[np.abs(others - x) > 1e-8 * abs(x)] - x), initial=abs(x)),
                        1e-6 * self.W)
 
@@ -776,9 +778,9 @@ class RootFinder:
             reach = 4.0 * d / abs(x)
             if x.real != 0 or reach >= 0.5:
                 continue
-            quiet = [wp for wp, _, _, k in self.poles_near(x, block_list[b], rtol=reach) if k == 0]
-            live = [wp for wp in poles if not any(abs(wp - q) <= 1e-9 * q for q in quiet)]
-            if np.min(np.abs(1j * np.array(live, dtype=float) - x), initial=np.inf) * 0.25 < d:
+            quiet = np.array([wp for wp, _, _, k in self.poles_near(x, block_list[b], rtol=reach) if k == 0])
+            live = poles[~np.any(np.abs(poles[:, None] - quiet[None, :]) <= 1e-9 * quiet[None, :], axis=1)]
+            if np.min(np.abs(1j * live - x), initial=np.inf) * 0.25 < d:
                 continue
             close = np.nonzero((which == b) & (np.abs(s0 - x) < 4.0 * d) & (np.abs(s0 - x) > 1e-8 * abs(x)))[0]
             gap = s0[close] - x
