@@ -32,6 +32,13 @@ def unsymmetric_craft(translation="free", damping=0.0):
 EXAMPLE_FILES = sorted(EXAMPLES.glob("*.toml"))
 
 
+def continued_and_from_scratch(system, speeds, max_frequency=None):
+    """The Campbell sweep continued (full solves every 20th speed) and solved at every speed from scratch."""
+    from spinstab.impedance import campbell
+    return (campbell(system, speeds, max_frequency=max_frequency),
+            campbell(system, speeds, max_frequency=max_frequency, check_every=1))
+
+
 @pytest.mark.parametrize("system", [unsymmetric_craft(), unsymmetric_craft("fixed")]
                          + [load_system(p) for p in EXAMPLE_FILES], ids=lambda s: s.name or s.translation)
 def test_margin_matrix_matches_independent_quasistatic_solution(system):
@@ -306,9 +313,7 @@ def test_campbell_continuation_reproduces_solving_every_spin_rate_from_scratch()
     # zero of det A (smallest singular value of A below 1e-8 of the largest)
     system = load_system(EXAMPLES / "prolate_radial_booms.toml")
     speeds = system.spin_rate * np.linspace(0.6, 1.6, 21)
-    from spinstab.impedance import campbell
-    tracked = campbell(system, speeds)
-    scratch = campbell(system, speeds, check_every=1)
+    tracked, scratch = continued_and_from_scratch(system, speeds)
     assert tracked.full_solves < len(speeds) // 2 and scratch.full_solves == len(speeds)
     for w, a, b in zip(speeds, tracked.roots, scratch.roots):
         assert [r.kind for r in a] == [r.kind for r in b]
@@ -410,11 +415,9 @@ def test_campbell_six_rod_craft_across_the_stability_limit_holds_every_from_scra
     # of a from-scratch solve at every spin rate is in the continued sweep (1e-9), and every
     # continued root is a zero of det A (the scan alone can miss one of a tight pair)
     from conftest import six_rod_craft
-    from spinstab.impedance import campbell
     system = six_rod_craft()
     speeds = np.linspace(0.55, 0.85, 12)
-    tracked = campbell(system, speeds, max_frequency=9.0, check_every=20)
-    scratch = campbell(system, speeds, max_frequency=9.0, check_every=1)
+    tracked, scratch = continued_and_from_scratch(system, speeds, max_frequency=9.0)
     assert tracked.full_solves < len(speeds) // 2
     for w, a, b in zip(speeds, tracked.roots, scratch.roots):
         sa = np.array([r.s for r in a])
@@ -432,11 +435,9 @@ def test_nutation_pair_is_continued_through_the_origin_at_the_stability_limit():
     # as a real pair at 0.639 rad/s: the continuation follows it from the zeros of D in a disk
     # around the origin (no full solve in between) to the from-scratch roots
     from conftest import six_rod_craft
-    from spinstab.impedance import campbell
     system = six_rod_craft()
     speeds = np.linspace(0.60, 0.68, 6)
-    tracked = campbell(system, speeds, max_frequency=2.0)
-    scratch = campbell(system, speeds, max_frequency=2.0, check_every=1)
+    tracked, scratch = continued_and_from_scratch(system, speeds, max_frequency=2.0)
     assert tracked.full_solves == 2
     s_t = np.array([[r.s for r in rs if r.kind == "nutation"][0] for rs in tracked.roots])
     s_s = np.array([[r.s for r in rs if r.kind == "nutation"][0] for rs in scratch.roots])
@@ -467,11 +468,9 @@ def test_campbell_root_meeting_a_pole_of_four_equal_rods_is_factored_without_a_f
     # (order 2 in that block): the tracker probes the order and factors the pole out from
     # then on, as a full solve does; the roots equal the from-scratch ones
     from conftest import six_rod_craft
-    from spinstab.impedance import campbell
     system = six_rod_craft()
     speeds = np.linspace(0.99, 1.06, 5)
-    tracked = campbell(system, speeds, max_frequency=3.0)
-    scratch = campbell(system, speeds, max_frequency=3.0, check_every=1)
+    tracked, scratch = continued_and_from_scratch(system, speeds, max_frequency=3.0)
     assert tracked.full_solves == 2
     for a, b in zip(tracked.roots, scratch.roots):
         np.testing.assert_allclose([r.s for r in a], [r.s for r in b], rtol=1e-9)
@@ -537,7 +536,6 @@ def test_campbell_nutation_follows_the_full_solves_where_their_identification_ch
     # limit, or at a veering with a rod mode), the continued root is not it: the stretch before
     # such a full solve is identified by full solves. Orchestration test: above 1.2 W0 the full
     # solves are made to name the lowest rod root instead; the sweep must agree at every value
-    from spinstab.impedance import campbell
     from spinstab.impedance.roots import RootFinder
     system = load_system(EXAMPLES / "prolate_radial_booms.toml")
     w0 = system.spin_rate
@@ -553,8 +551,7 @@ def test_campbell_nutation_follows_the_full_solves_where_their_identification_ch
 
     monkeypatch.setattr(RootFinder, "solve", switched)
     speeds = w0 * np.linspace(0.8, 1.6, 21)
-    tracked = campbell(system, speeds)
-    scratch = campbell(system, speeds, check_every=1)
+    tracked, scratch = continued_and_from_scratch(system, speeds)
     assert len({round(n.frequency, 6) for n in scratch.nutation[-5:]} & {round(n.frequency, 6) for n in scratch.nutation[:5]}) == 0
     np.testing.assert_allclose([n.frequency for n in tracked.nutation], [n.frequency for n in scratch.nutation],
                                rtol=1e-9, atol=1e-12)
