@@ -16,6 +16,7 @@ The ``[compare]`` table (every key optional)::
     description = "what the case demonstrates"
     quantities = ["margin", "stable", "critical", "nutation", "decoupled"]
     methods = ["impedance", "modal", "multibody"]
+    required_accuracy = 1e-3      # relative error every method must reach ("accurate" / "INACCURATE")
 
     [compare.critical]            # the critical parameter (Kulla's limit along a path)
     path = "spin_rate"            # spinstab parameter path
@@ -66,7 +67,9 @@ QUANTITIES = ("margin", "stable", "critical", "nutation", "decoupled")
 METHODS = ("impedance", "modal", "multibody")
 
 COMPARE_KEYS = ("provenance", "description", "quantities", "methods", "critical", "reference", "campbell",
-                "map", "multibody")
+                "map", "multibody", "required_accuracy")
+#: Default accuracy requirement (relative) of every method against the exact model.
+REQUIRED_ACCURACY = 1e-3
 RANGE_KEYS = ("path", "lo", "hi", "points")
 MULTIBODY_KEYS = ("sides", "periods", "quick_periods", "max_duration", "quick_max_duration", "elements",
                   "companion_elements", "perturbation", "step")
@@ -146,7 +149,7 @@ def default_settings(system: System) -> dict:
         i3 = system.body.inertia[2]
         y = {"path": "body.inertia[2]", "lo": 0.7 * i3, "hi": 1.3 * i3}
     return {
-        "provenance": "", "description": "",
+        "provenance": "", "description": "", "required_accuracy": REQUIRED_ACCURACY,
         "quantities": list(QUANTITIES), "methods": list(METHODS),
         "critical": dict(crit), "reference": [],
         "campbell": dict(crit),
@@ -172,6 +175,11 @@ def settings_from_dict(data: dict, system: System) -> dict:
             if not isinstance(vals, list) or not all(v in allowed for v in vals):
                 raise ConfigError(f"compare.{key}", f"must be a list of {', '.join(allowed)}; got {vals!r}")
             out[key] = list(vals)
+    if "required_accuracy" in data:
+        ra = data["required_accuracy"]
+        if isinstance(ra, bool) or not isinstance(ra, (int, float)) or not math.isfinite(ra) or ra <= 0:
+            raise ConfigError("compare.required_accuracy", f"must be a positive relative error, got {ra!r}")
+        out["required_accuracy"] = float(ra)
     if "critical" in data:
         out["critical"] = _range(data["critical"], "compare.critical", system)
         out["campbell"] = dict(out["critical"]) if out["critical"]["path"] == "spin_rate" else out["campbell"]

@@ -69,8 +69,9 @@ import numpy as np
 
 from ..errors import ConfigError, NumericalError
 from ..paths import get_parameter, set_parameter
+from ..results import Nutation, Stability
 from ..system import System
-from .cases import METHODS, QUANTITIES, Case, default_settings
+from .cases import METHODS, QUANTITIES, REQUIRED_ACCURACY, Case, default_settings
 
 #: Modal tolerance: safety factor on |q_N - q_2N|.
 MODAL_SAFETY = 3.0
@@ -111,7 +112,11 @@ class Entry:
     tolerance_basis : str
         Why that tolerance.
     verdict : str
-        "pass", "FAIL", "reference", "n/a" or "error".
+        The method's own check (its tolerance policy): "pass" / "FAIL"
+        (literature, uncertainty, equal stability verdicts), "converged" /
+        "FAIL" (modal self-consistency), "accurate" / "INACCURATE" (a user's
+        value without an uncertainty: held to the requirement), "reference",
+        "n/a" or "error".
     note : str
     unit : str
     modes : int or None
@@ -119,6 +124,13 @@ class Entry:
     at : str
         Where the system differs from the nominal one (multibody side runs),
         e.g. "spin_rate=0.5"; "" for the nominal system.
+    requirement : float or None
+        The accuracy requirement (relative error) the entry was judged
+        against: ``compare(..., rtol=)``, else the case's
+        ``required_accuracy`` (default 1e-3); None for the exact model.
+    accuracy : str or None
+        "accurate" (error <= requirement; for "stable": the verdict equals
+        the exact one), "INACCURATE", or None (nothing to judge).
     """
 
     quantity: str
@@ -137,13 +149,35 @@ class Entry:
     modes: int | None = None
     basis: str | None = None
     at: str = ""
+    requirement: float | None = None
+    accuracy: str | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
 
 
 UNITS = {"margin": "kg m^2", "stable": "", "nutation frequency": "rad/s", "nutation growth rate": "1/s",
-         "decoupled": "rad/s"}
+         "decoupled": "rad/s", "critical": "", "mobility": ""}
+#: Verdicts of a failed check.
+FAILING = ("FAIL", "error", "INACCURATE")
+#: Quantities of the harness (the case's plus the state-space ``mobility``).
+ALL_QUANTITIES = tuple(QUANTITIES) + ("mobility",)
+
+
+def unit_of(system_or_path, quantity: str, component: str = "") -> str:
+    """SI unit of a quantity's component ("critical": the unit of its parameter path)."""
+    if quantity == "nutation":
+        return "1/s" if component == "growth rate" else "rad/s"
+    if quantity == "critical":
+        leaf = component.split(" #")[0].split(".")[-1].split("[")[0]
+        return PATH_UNITS.get(leaf, "")
+    return UNITS.get(quantity, "")
+
+
+#: SI units of the parameters a critical path can name (spinstab.paths).
+PATH_UNITS = {"spin_rate": "rad/s", "mass": "kg", "inertia": "kg m^2", "length": "m", "mass_per_length": "kg/m",
+              "bending_stiffness": "N m^2", "root": "m", "azimuth_deg": "deg", "height": "m", "tip_mass": "kg",
+              "damping": "s", "momentum": "N m s"}
 
 
 def _fmt(v, digits=10):
@@ -226,13 +260,35 @@ class ComparisonResult:
 
     @property
     def failures(self) -> list:
-        """Entries whose verdict is "FAIL" or "error"."""
-        return [e for e in self.entries if e.verdict in ("FAIL", "error")]
+        """Entries whose own check failed: verdict "FAIL", "error" or "INACCURATE"."""
+        return [e for e in self.entries if e.verdict in FAILING]
 
     @property
     def passed(self) -> bool:
-        """No entry failed (n/a and reference entries do not count)."""
+        """No entry failed its own check (n/a and reference entries do not count)."""
         return not self.failures
+
+    def inaccurate(self, methods=None) -> list:
+        """Entries (of ``methods``, default all) failing the accuracy requirement or their own check.
+
+        An entry counts when its accuracy is "INACCURATE" or its verdict is a
+        failure ("FAIL", "error", "INACCURATE").
+        """
+        return [e for e in self.entries if (methods is None or e.method in methods)
+                and (e.accuracy == "INACCURATE" or e.verdict in FAILING)]
+
+    def accurate(self, methods=None) -> bool:
+        """Every checked entry of ``methods`` (default all) is accurate and passed its own check."""
+        return not self.inaccurate(methods)
+
+    @property
+    def user_methods(self) -> list:
+        """Names of the methods that are not built in (in order of appearance)."""
+        out = []
+        for e in self.entries:
+            if e.method not in METHODS and e.method not in out:
+                out.append(e.method)
+        return out
 
     def counts(self) -> dict:
         out = {}
@@ -247,11 +303,14 @@ class ComparisonResult:
             qty = e.quantity + (f" {e.component}" if e.component else "") + (f" @ {e.at}" if e.at else "")
             rows.append([qty, e.label, _fmt(e.value), _fmt(e.reference), e.reference_source,
                          "-" if e.error is None else f"{e.error:.2e}",
-                         "-" if e.tolerance is None else f"{e.tolerance:.2e}", e.verdict])
+                         "-" if e.tolerance is None else f"{e.tolerance:.2e}", e.verdict,
+                         "-" if e.requirement is None else f"{e.requirement:.2e}", e.accuracy or "-",
+                         e.unit or "-"])
         return rows
 
+    #: Columns of :meth:`table`; the verdict stays the 8th (index 7) column.
     HEADERS = ["quantity", "method", "value", "reference", "reference source", "rel. error", "tolerance",
-               "verdict"]
+               "verdict", "required", "accuracy", "unit"]
 
     def table(self, entries=None) -> str:
         """The verification matrix as plain text (quantity x method)."""
@@ -265,7 +324,8 @@ class ComparisonResult:
         lines = ["| " + " | ".join(self.HEADERS) + " |", "|" + "---|" * len(self.HEADERS)]
         for r in rows:
             r = list(r)
-            r[-1] = f"**{r[-1]}**" if r[-1] in ("FAIL", "error") else r[-1]
+            r[7] = f"**{r[7]}**" if r[7] in FAILING else r[7]
+            r[9] = f"**{r[9]}**" if r[9] == "INACCURATE" else r[9]
             lines.append("| " + " | ".join(str(c).replace("|", "/") for c in r) + " |")
         return "\n".join(lines)
 
@@ -289,7 +349,7 @@ class ComparisonResult:
 
     @classmethod
     def from_dict(cls, data: dict) -> "ComparisonResult":
-        entries = [Entry(**e) for e in data["entries"]]
+        entries = [Entry(**e) for e in data["entries"]]  # older files: no requirement/accuracy (None)
         return cls(name=data["name"], title=data["title"], system=data["system"], settings=data["settings"],
                    entries=entries, convergence=data.get("convergence", {}), runs=data.get("runs", []),
                    timings=data.get("timings", {}), created=data.get("created", ""),
@@ -319,6 +379,8 @@ class ComparisonResult:
             return fig
         ratio = [max(e.error, 1e-17) / max(e.tolerance, 1e-300) for e in checked]
         colours = {"impedance": "C0", "modal": "C1", "multibody": "C2"}
+        for k, m in enumerate(self.user_methods):
+            colours[m] = f"C{3 + k % 7}"
         y = np.arange(len(checked))
         ax.barh(y, ratio, color=[colours.get(e.method, "grey") for e in checked],
                 edgecolor=["red" if r > 1 else "none" for r in ratio])
@@ -350,16 +412,10 @@ def system_summary(system: System) -> dict:
 
 
 def _distinct_rods(system: System) -> list:
-    """Indices of rods that are not copies (same properties, same r and h) of an earlier one."""
-    seen, out = set(), []
-    for f in system.rod_frames:
-        r = f.rod
-        key = (r.kind, r.length, r.mass_per_length, r.bending_stiffness, r.tip_mass, r.damping,
-               round(f.r, 12), round(f.h, 12))
-        if key not in seen:
-            seen.add(key)
-            out.append(f.index)
-    return out
+    """Indices of rods that are not copies of an earlier one (:func:`spinstab.derived.equal_rod_classes`)."""
+    from ..derived import equal_rod_classes
+
+    return [c[0] for c in equal_rod_classes(system)]
 
 
 def _decoupled_components(dec: list, rods: list, count: int = 3) -> dict:
@@ -373,45 +429,34 @@ def _decoupled_components(dec: list, rods: list, count: int = 3) -> dict:
 
 
 def _margin_components(stab) -> dict:
-    K = np.asarray(stab.margin_matrix)
-    return {"min eig": float(stab.margin), "K11": float(K[0, 0]), "K22": float(K[1, 1])}
+    return Stability.of(stab).components() if not isinstance(stab, Stability) else stab.components()
 
 
 def _signed(nut) -> float:
-    f = float(nut.frequency)
-    d = getattr(nut, "direction", "prograde")
-    if d == "divergent":
-        return 0.0
-    return -abs(f) if d == "retrograde" else abs(f)
+    return float(Nutation.of(nut).signed_frequency)
 
 
 class _Exact:
     """The exact model's quantities of one system (lazily computed)."""
 
-    def __init__(self, system):
-        from .. import impedance
+    def __init__(self, system, method=None):
+        from .methods import ImpedanceMethod
 
-        self.imp = impedance
+        self.method = method or ImpedanceMethod()
         self.system = system
-        self._stab = self._nf = self._dec = None
 
     @property
     def stab(self):
-        if self._stab is None:
-            self._stab = self.imp.stability(self.system)
-        return self._stab
+        return self.method.stability(self.system)
 
     @property
     def nutation(self):
-        if self._nf is None:
-            self._nf = self.imp.natural_frequencies(self.system).nutation
-        return self._nf
+        return self.method.nutation(self.system)
 
     @property
     def decoupled(self):
-        if self._dec is None:
-            self._dec = self.imp.decoupled_frequencies(self.system)
-        return self._dec
+        return [{"rod": d.rod, "plane": d.plane, "frequencies": d.frequencies}
+                for d in self.method.decoupled(self.system)]
 
 
 def _progress_wrapper(progress):
@@ -422,7 +467,7 @@ def _progress_wrapper(progress):
 
 def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quantities=None,
             critical=None, references=None, multibody=None, quick=False, progress=None,
-            name=None) -> ComparisonResult:
+            name=None, rtol=None, against=()) -> ComparisonResult:
     """Compare the exact, modal and multibody models (and the literature) on one system.
 
     Parameters
@@ -430,8 +475,11 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
     system : System or Case
         A Case brings its ``[compare]`` settings (critical path, references,
         multibody runs); a System gets :func:`~.cases.default_settings`.
-    methods : sequence of {"impedance", "modal", "multibody"}
-        "impedance" is always evaluated (it is the reference).
+    methods : sequence of {"impedance", "modal", "multibody"} or Method
+        Built-in names, and any user model: a :class:`~.methods.Method`, a
+        callable ``f(system)``, a python-control LTI with the hub channels or
+        a file (see :func:`~.methods.as_method`). "impedance" is always
+        evaluated (it is the reference).
     modes : sequence of int
         Mode counts N of the modal model (the model is also evaluated at
         2 N for the tolerance).
@@ -450,6 +498,12 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
         Shorter exudyn records (``quick_periods``, ``quick_max_duration``).
     progress : callable(fraction, message), optional
     name : str, optional
+    rtol : float, optional
+        Accuracy requirement (relative error) of every method compared:
+        each entry's ``accuracy`` is "accurate" when its error is within it
+        (default: the case's ``required_accuracy``, 1e-3).
+    against : sequence, optional
+        More user models (as in ``methods``); always compared.
 
     Returns
     -------
@@ -469,16 +523,35 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
         name = name or (system.name or "system")
     else:
         raise ConfigError("system", f"must be a System or Case, got {type(system).__name__}")
-    methods = tuple(methods)
-    for m in methods:
-        if m not in METHODS:
-            raise ConfigError("methods", f"unknown method {m!r}; known: {', '.join(METHODS)}")
+    from .methods import as_method
+
+    builtin, users = [], []
+    for m in tuple(methods) + tuple(against or ()):
+        if isinstance(m, str) and m in METHODS:
+            builtin.append(m)
+        elif isinstance(m, str) and not any(c in m for c in ".:/\\"):
+            raise ConfigError("methods", f"unknown method {m!r}; known: {', '.join(METHODS)}, or a user model "
+                              "(Method, callable, python-control LTI, values file, time history)")
+        else:
+            users.append(as_method(m))
+    names = [u.name for u in users]
+    for n in names:
+        if n in METHODS or names.count(n) > 1:
+            raise ConfigError("name", f"method name {n!r} is taken (built-in or given twice): give each model "
+                              "its own name (--name, the file's 'name')")
+    methods = tuple(builtin)
     if "impedance" not in methods:
         methods = ("impedance",) + methods
+    auto_quantities = quantities is None
     quantities = tuple(quantities) if quantities is not None else tuple(settings["quantities"])
     for q in quantities:
-        if q not in QUANTITIES:
-            raise ConfigError("quantities", f"unknown quantity {q!r}; known: {', '.join(QUANTITIES)}")
+        if q not in ALL_QUANTITIES:
+            raise ConfigError("quantities", f"unknown quantity {q!r}; known: {', '.join(ALL_QUANTITIES)}")
+    if rtol is not None:
+        if isinstance(rtol, bool) or not isinstance(rtol, (int, float)) or not math.isfinite(rtol) or rtol <= 0:
+            raise ConfigError("rtol", f"must be a positive relative error, got {rtol!r}")
+        settings["required_accuracy"] = float(rtol)
+    requirement = float(settings.get("required_accuracy", REQUIRED_ACCURACY))
     modes = sorted({int(n) for n in modes})
     if not modes or modes[0] < 1:
         raise ConfigError("modes", f"must be positive integers, got {modes!r}")
@@ -488,7 +561,8 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
         settings["reference"] = list(references)
     if multibody:
         settings["multibody"].update(multibody)
-    settings["modes"], settings["bases"], settings["methods_run"] = list(modes), list(bases), list(methods)
+    settings["modes"], settings["bases"] = list(modes), list(bases)
+    settings["methods_run"] = list(methods) + [u.name for u in users]
     settings["quick"] = bool(quick)
     report = _progress_wrapper(progress)
 
@@ -525,8 +599,43 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
         _multibody_entries(result, system, ex, quantities, mb_crit, settings["multibody"], quick,
                            lambda f, m="": report(0.5 + 0.5 * f, m))
         result.timings["multibody"] = time.perf_counter() - t0
+    # ---- the user's models, each through the Method protocol
+    for k, um in enumerate(users):
+        report(0.95, f"{um.name}")
+        t0 = time.perf_counter()
+        _user_entries(result, um, system, ex, exact, quantities, crit_cfg, requirement, auto_quantities)
+        result.timings[um.name] = time.perf_counter() - t0
+    for e in result.entries:  # every entry with its unit (today's tables left some out)
+        if not e.unit:
+            e.unit = unit_of(system, e.quantity, e.component)
+    judge_accuracy(result.entries, requirement)
     report(1.0, "done")
     return result
+
+
+def judge_accuracy(entries, requirement: float) -> None:
+    """Set each entry's ``requirement`` and ``accuracy`` (the exact model's entries are not judged).
+
+    "accurate": relative error <= requirement (for "stable": the verdict
+    equals the exact one); "INACCURATE" otherwise, or when the method gave
+    no value where the exact model has one; None when nothing is judged
+    (reference, n/a entries).
+    """
+    for e in entries:
+        if e.method == "impedance":
+            continue
+        e.requirement = float(requirement)
+        if e.verdict == "error":
+            e.accuracy = "INACCURATE"
+        elif e.quantity == "stable":
+            e.accuracy = None if e.value is None or e.reference is None else (
+                "accurate" if bool(e.value) == bool(e.reference) else "INACCURATE")
+        elif e.error is not None:
+            e.accuracy = "accurate" if e.error <= requirement else "INACCURATE"
+        elif e.reference is not None and e.value is None and e.verdict in FAILING:
+            e.accuracy = "INACCURATE"
+        else:
+            e.accuracy = None
 
 
 def _references(system, tables):
@@ -536,8 +645,6 @@ def _references(system, tables):
 
 
 def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> dict:
-    from ..impedance import critical_values
-
     out = {"errors": {}}
 
     def attempt(quantity, fn):
@@ -555,12 +662,11 @@ def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> d
         out["margin"] = comps
 
     def nutation():
-        nut = exact.nutation
-        out["nutation"] = {"frequency": _signed(nut), "growth rate": float(nut.growth_rate)}
+        out["nutation"] = exact.nutation.components()
 
     def critical():
-        res = critical_values(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"],
-                              points=crit_cfg.get("points", 41))
+        res = exact.method.critical(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"],
+                                    points=crit_cfg.get("points", 41))
         out["critical"] = {f"{crit_cfg['path']} #{k + 1}": float(c) for k, c in enumerate(res.critical)}
         out["critical_intervals"] = res.stable_intervals
 
@@ -632,32 +738,33 @@ def _impedance_entries(result, ex, refs, system):
 
 # ------------------------------------------------------------------------------------ modal
 def _modal_values(system, N, basis, quantities, crit_cfg, exact_crit):
-    from ..modal import ModalModel, critical_values
+    from .methods import ModalMethod
 
     out, notes = {}, {}
-    model = ModalModel(system, N, basis)
+    method = ModalMethod(N, basis)
+    model = method.model(system)
     if "margin" in quantities or "stable" in quantities:
-        st = model.stability()
+        st = method.stability(system)
         if "margin" in quantities:
             out["margin"] = _margin_components(st)
         if "stable" in quantities:
             out["stable"] = {"": bool(st.stable)}
     if "nutation" in quantities:
         try:
-            nut = model.nutation(compare_plain=False)
-            out["nutation"] = {"frequency": float(nut.signed_frequency),
-                               "growth rate": None if nut.growth_rate is None else float(nut.growth_rate)}
+            nut = method.native_nutation(system)
+            out["nutation"] = Nutation.of(nut).components()
             out["roots"] = [complex(r.s) for r in model.roots(nutation=nut)]
             if nut.growth_rate is None:
                 notes[("nutation", "growth rate")] = "growth rate below the rounding bound"
         except Exception as err:  # reported as an "error" entry
             notes[("nutation", "*")] = f"error: {type(err).__name__}: {err}"
     if "decoupled" in quantities and system.rods:
-        out["decoupled"] = _decoupled_components(model.decoupled(3), _distinct_rods(system))
+        out["decoupled"] = _decoupled_components([{"rod": d.rod, "plane": d.plane, "frequencies": d.frequencies}
+                                                  for d in method.decoupled(system)], _distinct_rods(system))
     if crit_cfg is not None:
         try:
-            res = critical_values(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"], N, basis,
-                                  samples=crit_cfg.get("points", 41))
+            res = method.critical(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"],
+                                  points=crit_cfg.get("points", 41))
         except Exception as err:  # reported as an "error" entry
             notes[("critical", "*")] = f"error: {type(err).__name__}: {err}"
             return out, notes
@@ -708,6 +815,8 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
                     if value is not None and v2c is not None:
                         tol = max(MODAL_SAFETY * abs(value - v2c) / scale, MODAL_FLOOR)
                     verdict = _verdict(err, tol)
+                    if verdict == "pass":  # within its own convergence estimate: converged, not "accurate"
+                        verdict = "converged"
                     if note.startswith("error"):
                         verdict = "error"
                     elif quantity == "critical" and value is None:
@@ -891,3 +1000,178 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
             result.entries.append(Entry("stable", "", "multibody", label, v, ref_stable, "exact model", None, None,
                                         "record decides growth/decay at 3 sigma", verdict, fit.message, at=at))
     progress(1.0, "multibody done")
+
+
+# ------------------------------------------------------------------------------- user methods
+#: The band of the ``mobility`` check: s = W (MOBILITY_SHIFT + j x), |x| <= MOBILITY_SPAN.
+MOBILITY_SHIFT = 0.2
+MOBILITY_SPAN = 2.0
+MOBILITY_POINTS = 81
+#: Fixed components of the quantities (critical and decoupled are named by path / rod).
+FIXED_COMPONENTS = {"margin": ("min eig", "K11", "K22"), "stable": ("",), "nutation": ("frequency", "growth rate"),
+                    "mobility": ("max rel. error",)}
+
+
+def mobility_error(method, system, exact_method=None, points: int = MOBILITY_POINTS) -> float:
+    """Largest relative error of a method's hub mobility against the exact ``inv(A(s))`` over the band.
+
+    ``max_s ||G(s) - A(s)^-1||_2 / ||A(s)^-1||_2`` over ``s = W (0.2 + j x)``,
+    ``x`` in [-2, 2] (``points`` samples): right of the lightly damped poles,
+    both senses of rotation, up to twice the spin rate. ``G`` is the
+    method's ``frequency_response`` (shape (h, h), h = 6, or 3 with fixed
+    translation). Dimensionless.
+    """
+    from .methods import ImpedanceMethod
+
+    exact_method = exact_method or ImpedanceMethod()
+    W = system.spin_rate
+    s = W * (MOBILITY_SHIFT + 1j * np.linspace(-MOBILITY_SPAN, MOBILITY_SPAN, points))
+    Ge = exact_method.frequency_response(system, s)
+    Gu = np.asarray(method.frequency_response(system, s))
+    if Gu.shape != Ge.shape:
+        raise ConfigError("frequency_response", f"{method.name}: shape {Gu.shape}, expected {Ge.shape}")
+    err = np.linalg.norm(Gu - Ge, 2, axis=(-2, -1)) / np.linalg.norm(Ge, 2, axis=(-2, -1))
+    return float(np.max(err))
+
+
+def _check_component(method, quantity, comp, crit_cfg):
+    import re
+
+    where = f"{getattr(method, 'source', '') or method.name}: {quantity} {comp!r}"
+    if quantity in FIXED_COMPONENTS:
+        if comp not in FIXED_COMPONENTS[quantity]:
+            raise ConfigError("component", f"{where}: unknown component; known: "
+                              + ", ".join(repr(c) for c in FIXED_COMPONENTS[quantity]))
+    elif quantity == "critical":
+        path = crit_cfg["path"] if crit_cfg else "spin_rate"
+        if not re.fullmatch(re.escape(path) + r" #\d+", comp):
+            raise ConfigError("component", f"{where}: the case's critical values are '{path} #1', "
+                              f"'{path} #2', ... (ascending)")
+    elif quantity == "decoupled":
+        if not re.fullmatch(r"rod\d+ (meridian|equatorial|axial) \d+", comp):
+            raise ConfigError("component", f"{where}: decoupled components are 'rod<i> <plane> <k>' "
+                              "(plane meridian, equatorial or axial), e.g. 'rod0 meridian 1'")
+
+
+def _user_values(method, system, quantities, crit_cfg, auto):
+    """The user's method's answers as ``{quantity: {component: Value}}`` (plus notes of failures)."""
+    from .methods import AutoFunctionMethod, Value, typed_values
+
+    vals, notes = {}, {}
+    if isinstance(method, AutoFunctionMethod):
+        delegate = method.delegate(system)
+        if delegate is not None:
+            method = delegate
+    answers = method.answers
+
+    def attempt(quantity, fn):
+        try:
+            fn()
+        except ConfigError:
+            raise
+        except Exception as err:  # the user's model failing is reported per quantity
+            notes[quantity] = f"error: {type(err).__name__}: {err}"
+
+    if "values" in answers:
+        attempt("*", lambda: vals.update(typed_values(method, None) if False else method.values(system)))
+    if "stability" in answers and ("margin" in quantities or "stable" in quantities):
+        def st():
+            for q, c in typed_values(method, method.stability(system)).items():
+                vals.setdefault(q, {}).update(c)
+        attempt("margin", st)
+        if "margin" in notes:
+            notes["stable"] = notes["margin"]
+    if "nutation" in answers and "nutation" in quantities:
+        attempt("nutation", lambda: vals.setdefault("nutation", {}).update(
+            typed_values(method, method.nutation(system))["nutation"]))
+    if "critical" in answers and crit_cfg is not None:
+        def cr():
+            lim = method.critical(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"],
+                                  points=crit_cfg.get("points", 41))
+            vals["critical_all"] = [float(c) for c in lim.critical]
+        attempt("critical", cr)
+    if "decoupled" in answers and "decoupled" in quantities and system.rods:
+        def dec():
+            comps = _decoupled_components([{"rod": d.rod, "plane": d.plane, "frequencies": d.frequencies}
+                                           for d in method.decoupled(system)], _distinct_rods(system))
+            vals["decoupled"] = {k: Value(v) for k, v in comps.items()}
+        attempt("decoupled", dec)
+    if "frequency_response" in answers and ("mobility" in quantities or auto):
+        attempt("mobility", lambda: vals.__setitem__(
+            "mobility", {"max rel. error": Value(mobility_error(method, system))}))
+    return method, vals, notes
+
+
+def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requirement, auto):
+    """Entries of one user method: each value against the exact model, under the method's policy."""
+    name = method.name
+    method, vals, notes = _user_values(method, system, quantities, crit_cfg, auto)
+    label = method.label if method.name == name else f"{name} ({method.label})"
+    if "*" in notes:
+        result.entries.append(Entry("", "", name, label, None, None, "exact model", None, None, "", "error",
+                                    note=notes["*"]))
+        return
+    for q, msg in notes.items():
+        result.entries.append(Entry(q, "", name, label, None, None, "exact model", None, None, "", "error",
+                                    note=msg, unit=unit_of(system, q)))
+    # the case's critical values: a list (Limits) is matched value by value to the exact ones
+    if "critical_all" in vals:
+        from .methods import Value
+
+        crit_all = vals.pop("critical_all")
+        vals["critical"] = {comp: Value(min(crit_all, key=lambda c: abs(c - ref)) if crit_all else None)
+                            for comp, ref in ex.get("critical", {}).items()}
+    asked = set(quantities) | ({"mobility"} if auto else set())
+    full_margin = None
+    for quantity in ALL_QUANTITIES:
+        comps = vals.get(quantity)
+        if not comps or quantity not in asked:
+            continue
+        for comp, v in comps.items():
+            _check_component(method, quantity, comp, crit_cfg)
+            unit = unit_of(system, quantity, comp)
+            if quantity == "mobility":
+                err = float(v.value)
+                result.entries.append(Entry(quantity, comp, name, label, err, 0.0,
+                                            "exact inv(A(s)), s = W (0.2 + j x), |x| <= 2", err, requirement,
+                                            "accuracy requirement", "accurate" if err <= requirement else "INACCURATE",
+                                            unit=unit))
+                continue
+            ref_comps = ex.get(quantity, {})
+            if quantity == "margin" and comp not in ref_comps and "margin" in ex:
+                if full_margin is None:
+                    full_margin = exact.stab.components()
+                ref_comps = full_margin
+            if ex.get("errors", {}).get(quantity):
+                result.entries.append(Entry(quantity, comp, name, label, v.value, None, "exact model", None, None,
+                                            "", "error", note="the exact model failed: " + ex["errors"][quantity],
+                                            unit=unit))
+                continue
+            ref = ref_comps.get(comp)
+            if ref is None:
+                known = ", ".join(repr(c) for c in ref_comps) or "none"
+                result.entries.append(Entry(quantity, comp, name, label, v.value, None, "exact model", None, None,
+                                            "", "n/a", note=f"the exact model has no such component here "
+                                            f"(it has {known})", unit=unit))
+                continue
+            if quantity == "stable":
+                verdict = "n/a" if v.value is None else ("pass" if bool(v.value) == bool(ref) else "FAIL")
+                note = v.note
+                if verdict == "FAIL" and v.value and not ref:
+                    note = "false stability: the model calls an unstable craft stable"
+                result.entries.append(Entry(quantity, comp, name, label, v.value, ref, "exact model", None, None,
+                                            "verdict must equal the exact one", verdict, note, unit=unit))
+                continue
+            scale = _scale(quantity, comp, ref, ex, system)
+            err = _rel(v.value, ref, scale)
+            if v.uncertainty is not None:
+                tol = MULTIBODY_SIGMAS * v.uncertainty / scale
+                basis = f"{MULTIBODY_SIGMAS:g} x stated uncertainty {v.uncertainty:.2g} {unit}".rstrip()
+                verdict = _verdict(err, tol)
+            else:
+                tol, basis = requirement, "accuracy requirement"
+                verdict = "n/a" if err is None else ("accurate" if err <= tol else "INACCURATE")
+            if v.value is None and quantity == "critical":
+                verdict, v.note = "FAIL", "no stability boundary in the range (the exact model has one)"
+            result.entries.append(Entry(quantity, comp, name, label, v.value, ref, "exact model", err, tol, basis,
+                                        verdict, v.note, unit))

@@ -26,11 +26,9 @@ with the particular solution -F/(eps~ kappa). See DERIVATION.md.
 from __future__ import annotations
 
 import functools
-import operator
 from math import factorial
 
 import numpy as np
-import scipy.optimize
 
 from ..errors import NumericalError
 
@@ -350,37 +348,8 @@ def axial_impedance(s, spin_rate: float, epsilon: float, rho: float, beta: float
     return _assemble(P * Y[_Y_OF_ENTRY], s.shape)
 
 
-@functools.lru_cache(maxsize=512)
-def _cantilever_eigenvalues(beta: float, count: int) -> np.ndarray:
-    """Read-only roots for :func:`cantilever_eigenvalues` (cached)."""
-    def f(L):
-        # divided by cosh L to stay finite
-        c, ch = np.cos(L), np.cosh(L)
-        return 1.0 / ch + np.cos(L) + beta * L * (c * np.tanh(L) - np.sin(L))
-
-    grid = np.linspace(1e-6, (count + 2) * np.pi, 400 * (count + 2))
-    vals = f(grid)
-    # the brackets in order: a zero on the grid or a sign change (the first count of them)
-    hits = np.flatnonzero((vals[:-1] == 0) | (vals[:-1] * vals[1:] < 0))
-    if count > 0:
-        hits = hits[:count]
-    roots = np.array([scipy.optimize.brentq(f, grid[i], grid[i + 1], xtol=1e-15, rtol=1e-15) for i in hits])
-    roots.flags.writeable = False
-    return roots
-
-
-def cantilever_eigenvalues(beta: float, count: int = 3) -> np.ndarray:
-    """Roots lambda_n of the clamped-free cantilever with tip mass ratio beta.
-
-    Characteristic equation ``1 + cos L cosh L + beta L (cos L sinh L - sin L cosh L) = 0``;
-    the non-rotating bending frequencies are ``omega_n = lambda_n^2 sqrt(EI / (mu l^4))``.
-    Cached on (beta, count); each call returns its own copy.
-
-    Returns
-    -------
-    ndarray, shape (count,)
-    """
-    return _cantilever_eigenvalues(float(beta), operator.index(count)).copy()
+# the clamped-free roots are derived physics of the core (one definition for every model)
+from ..derived import _cantilever_eigenvalues, cantilever_eigenvalues  # noqa: E402,F401
 
 
 def damped_axial_poles(omega_n: float, spin_rate: float, tau: float) -> list:

@@ -216,15 +216,8 @@ class ImpedanceModel:
         return [i for i, d in axial_subcriticality(self.system).items() if d <= 0.0]
 
 
-def axial_subcriticality(system: System) -> dict:
-    """``eps lambda_1^4 - 1`` of every axial rod, by rod index (<= 0: supercritical).
-
-    (omega_1 / W)^2 - 1 with omega_1 the first non-rotating bending frequency,
-    tip mass included: the rod is statically unstable in the body frame when
-    it spins at or above omega_1.
-    """
-    return {fr.index: fr.epsilon * cantilever_eigenvalues(fr.tip_mass_ratio, 1)[0] ** 4 - 1.0
-            for fr in system.rod_frames if fr.rod.kind != RADIAL}
+# one definition in the core (the modal and exact models share it)
+from ..derived import axial_subcriticality  # noqa: E402,F401
 
 
 @dataclass

@@ -726,15 +726,10 @@ class ModalModel:
         return np.r_[v, s * q]
 
     def rigid_nutation_root(self) -> complex:
-        """Nutation root of the rigid composite with rotors, rad/s.
+        """Nutation root of the rigid composite with rotors, rad/s (:func:`spinstab.derived.rigid_nutation_root`)."""
+        from ..derived import rigid_nutation_root
 
-        ``s = j W sqrt(det K_rig / det J_12)`` with ``K_rig = [[I3 - I1, -I12],
-        [-I12, I3 - I2]] + R/W``; real (divergence) for an indefinite K_rig.
-        """
-        J, W, R = self.J0, self.system.spin_rate, self.system.rotor_momentum
-        K = np.array([[J[2, 2] - J[0, 0], -J[0, 1]], [-J[0, 1], J[2, 2] - J[1, 1]]]) + R / W * np.eye(2)
-        q = np.linalg.det(K) / np.linalg.det(J[:2, :2])
-        return complex(W * np.sqrt(-q), 0.0) if q < 0 else complex(0.0, W * np.sqrt(q))
+        return rigid_nutation_root(self.system)
 
     def nutation(self, compare_plain: bool = True, steps: int = 16) -> NutationResult:
         """The nutation root, refined to relative accuracy.

@@ -59,23 +59,13 @@ SKIP_STEPS = 100
 
 
 def rigid_nutation_frequency(system: System) -> float:
-    """Body-frame nutation frequency of the rigidised craft, rad/s (signed).
+    """Signed body-frame nutation frequency of the rigidised craft, rad/s (NaN: divergent).
 
-    Linearised Euler equations of the rigid composite with rotors,
-    ``omega^2 = W^2 det(K) / det(J_t)``, with ``K`` the rigid part of the
-    margin matrix, ``[[I3 - I1 + R/W, -I12], [-I12, I3 - I2 + R/W]]``, and
-    ``J_t`` the transverse block of the composite inertia (DERIVATION.md).
-    Positive: prograde (sense of the spin); negative: retrograde; NaN: the
-    rigid craft diverges (det K < 0).
+    One definition for every model: :func:`spinstab.derived.rigid_nutation_frequency`.
     """
-    J = system.mass_properties.inertia
-    W, R = system.spin_rate, system.rotor_momentum
-    k1, k2, k12 = J[2, 2] - J[0, 0] + R / W, J[2, 2] - J[1, 1] + R / W, -J[0, 1]
-    det_k = k1 * k2 - k12 ** 2
-    det_j = J[0, 0] * J[1, 1] - J[0, 1] ** 2
-    if det_k < 0:
-        return float("nan")
-    return float(math.copysign(W * math.sqrt(det_k / det_j), k1 + k2))
+    from ..derived import rigid_nutation_frequency as _rigid
+
+    return _rigid(system)
 
 
 def rod_frequency_estimate(system: System, index: int) -> float:

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 
 @dataclass
@@ -38,3 +38,151 @@ class Root:
     def to_dict(self) -> dict:
         return {"s": [float(self.s.real), float(self.s.imag)], "frequency": self.frequency,
                 "damping_ratio": self.damping_ratio, "kind": self.kind}
+
+
+# ----------------------------------------------------------------------------------------------
+# The typed answers every method gives (the harness compares these, whatever the model)
+@dataclass
+class Stability:
+    """Stability with internal damping, in the same terms for every model.
+
+    Attributes
+    ----------
+    stable : bool or None
+        The verdict (None: the model cannot decide, e.g. an undecided record).
+    margin : float or None
+        Smallest eigenvalue of the margin matrix K, kg m^2.
+    margin_matrix : ndarray, shape (2, 2), or None
+        K, kg m^2.
+    supercritical_rods : list of int
+        Rods spinning above their own static stability limit.
+    """
+
+    stable: bool | None
+    margin: float | None = None
+    margin_matrix: object = None
+    supercritical_rods: list = field(default_factory=list)
+
+    @classmethod
+    def of(cls, native) -> "Stability":
+        """Convert a model's native stability result (impedance or modal ``StabilityResult``)."""
+        import numpy as np
+
+        return cls(stable=None if native.stable is None else bool(native.stable), margin=float(native.margin),
+                   margin_matrix=np.asarray(native.margin_matrix),
+                   supercritical_rods=list(getattr(native, "supercritical_rods", [])))
+
+    def components(self, keep_diagonal: bool = True) -> dict:
+        """The margin's components: ``min eig``, ``K11``, ``K22`` (kg m^2)."""
+        import numpy as np
+
+        out = {"min eig": None if self.margin is None else float(self.margin)}
+        if self.margin_matrix is not None:
+            K = np.asarray(self.margin_matrix)
+            out["K11"], out["K22"] = float(K[0, 0]), float(K[1, 1])
+        return out
+
+
+@dataclass
+class Nutation:
+    """The nutation of a model, one sign convention for all.
+
+    Attributes
+    ----------
+    signed_frequency : float
+        Body-frame nutation frequency, rad/s: > 0 prograde (the hub's
+        transverse angular velocity (Omega1, Omega2) turns in the sense of
+        the spin, +3), < 0 retrograde, 0 divergent (real root).
+    growth_rate : float or None
+        Re s, 1/s (> 0 growing); None when the model cannot resolve its sign.
+    s : complex or None
+        The root, rad/s (Im s >= 0), where the model has one.
+    frequency_uncertainty, growth_rate_uncertainty : float or None
+        Standard uncertainties (rad/s, 1/s) where the model states them
+        (a fitted record).
+    note : str
+        Diagnostics (e.g. a fit's message).
+    """
+
+    signed_frequency: float
+    growth_rate: float | None
+    s: complex | None = None
+    frequency_uncertainty: float | None = None
+    growth_rate_uncertainty: float | None = None
+    note: str = ""
+
+    @property
+    def frequency(self) -> float:
+        """|signed_frequency|, rad/s."""
+        return abs(float(self.signed_frequency))
+
+    @property
+    def direction(self) -> str:
+        """"prograde", "retrograde" or "divergent"."""
+        f = float(self.signed_frequency)
+        return "prograde" if f > 0 else ("retrograde" if f < 0 else "divergent")
+
+    @classmethod
+    def of(cls, native) -> "Nutation":
+        """Convert a native nutation result (``NutationMode``, ``NutationResult``, ``NutationFit``).
+
+        The exact model's and the modal model's ``frequency`` is ``|Im s|``
+        with a ``direction``; the fit's too (its ``signed_frequency`` is the
+        sign convention above).
+        """
+        f = float(native.frequency)
+        d = getattr(native, "direction", "prograde")
+        signed = 0.0 if d == "divergent" else (-abs(f) if d == "retrograde" else abs(f))
+        g = getattr(native, "growth_rate", None)
+        s = getattr(native, "s", None)
+        return cls(signed_frequency=signed, growth_rate=None if g is None else float(g),
+                   s=None if s is None else complex(s),
+                   frequency_uncertainty=getattr(native, "frequency_uncertainty", None),
+                   growth_rate_uncertainty=getattr(native, "growth_rate_uncertainty", None),
+                   note=getattr(native, "message", "") or "")
+
+    def components(self) -> dict:
+        """``frequency`` (signed, rad/s) and ``growth rate`` (1/s)."""
+        return {"frequency": float(self.signed_frequency),
+                "growth rate": None if self.growth_rate is None else float(self.growth_rate)}
+
+
+@dataclass
+class Limits:
+    """The critical values of a parameter path in a range.
+
+    Attributes
+    ----------
+    path : str
+        spinstab parameter path (e.g. "spin_rate").
+    critical : list of float
+        Critical values, ascending, SI units of the parameter.
+    stable_intervals : list of (float, float) or None
+    """
+
+    path: str
+    critical: list
+    stable_intervals: list | None = None
+
+
+@dataclass
+class DecoupledFrequencies:
+    """The decoupled frequencies of one rod in one plane (hub spinning about a fixed axis).
+
+    Attributes
+    ----------
+    rod : int
+    plane : str
+        "meridian" or "equatorial".
+    frequencies : list of float
+        Body-frame frequencies, rad/s, ascending.
+    """
+
+    rod: int
+    plane: str
+    frequencies: list
+
+    @classmethod
+    def of(cls, native: dict) -> "DecoupledFrequencies":
+        """From a model's ``{"rod", "plane", "frequencies"}`` dict."""
+        return cls(int(native["rod"]), str(native["plane"]), [float(f) for f in native["frequencies"]])

@@ -35,7 +35,8 @@ def test_modal_tolerance_from_its_own_convergence_bounds_the_true_error(false_st
     checked = [e for e in false_stability.entries if e.method == "modal" and e.tolerance is not None
                and e.modes >= 2 and e.quantity in ("margin", "critical", "nutation")]
     assert len(checked) >= 20
-    assert all(e.verdict == "pass" for e in checked), [(e.label, e.component) for e in checked if e.verdict != "pass"]
+    assert all(e.verdict == "converged" for e in checked), [(e.label, e.component) for e in checked
+                                                            if e.verdict != "converged"]
     # and the estimate is informative: within a factor 10 of the true error where the error is resolved
     ratios = [e.tolerance / e.error for e in checked if e.error > 1e-8]
     assert max(ratios) < 10 and min(ratios) > 1
@@ -68,7 +69,7 @@ def test_fixed_translation_is_less_stable_than_free_kulla():
         (e,) = r.select("critical", methods=("impedance",))
         crit[tr] = e.value
         (m,) = [x for x in r.select("critical", methods=("modal",))]
-        assert m.verdict == "pass"
+        assert m.verdict == "converged"
     assert crit["fixed"] < crit["free"]
     assert (crit["free"] - crit["fixed"]) / crit["free"] == pytest.approx(2.23e-3, rel=0.01)
 
@@ -113,7 +114,7 @@ def test_modal_nutation_mismatch_names_the_matching_root():
     r = compare(get_case("model2_eq34"), methods=("impedance", "modal"), modes=(4,), bases=("cantilever",),
                 quantities=["nutation"])
     (e,) = [e for e in r.select("nutation", methods=("modal",), component="frequency")]
-    if e.verdict == "pass":
+    if e.verdict == "converged":
         return  # the two models agree on the labelling again
     assert "call different roots the nutation" in e.note
     near = float(e.note.split("= ")[1].split(" ")[0])

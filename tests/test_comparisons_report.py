@@ -65,7 +65,7 @@ def test_compare_command_prints_the_matrix_and_json(capsys):
                  "--quantities", "critical"]) == 0
     d = json.loads(capsys.readouterr().out)
     assert d["name"] == "model2_eq34" and d["settings"]["modes"] == [1, 2]
-    assert all(e["verdict"] in ("pass", "FAIL", "reference", "n/a", "error") for e in d["entries"])
+    assert all(e["verdict"] in ("pass", "converged", "FAIL", "reference", "n/a", "error") for e in d["entries"])
 
 
 def test_compare_strict_exits_1_on_a_failure(capsys):
