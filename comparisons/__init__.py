@@ -12,14 +12,17 @@ Public API (SI units)::
   ``.to_json()``, ``.plot()``, ``.save()``, ``.load()``, ``.failures``)
 - :func:`load_case`, :func:`catalogue`, :func:`get_case`: the case
   catalogue (``comparisons/cases/*.toml``: system + ``[compare]`` table)
-- :func:`assert_methods_agree`, :func:`check_methods`, :func:`assert_literature`:
-  pytest gates
+- :func:`assert_methods_agree`, :func:`assert_matches_exact`, :func:`check_methods`,
+  :func:`assert_literature`: pytest gates
+- :class:`Method` (``from_function``, ``from_state_space``, ``from_time_history``,
+  ``from_values``), :func:`load_method`: the protocol every model is compared through
 - :func:`build_report`: ``spinstab report``
 - :data:`ROTATING_CANTILEVER_TABLE`: the literature table (with provenance)
 """
 
 from .cases import Case, catalogue, catalogue_paths, default_settings, get_case, load_case
-from .gates import assert_literature, assert_methods_agree, check_methods
+from .gates import assert_literature, assert_matches_exact, assert_methods_agree, check_methods
+from .methods import Method, Value, as_method, load_method
 from .harness import ComparisonResult, Entry, compare
 from .literature import REFERENCES, ROTATING_CANTILEVER_PROVENANCE, ROTATING_CANTILEVER_TABLE, Reference
 
@@ -32,5 +35,6 @@ def build_report(*args, **kwargs):
 
 
 __all__ = ["Case", "catalogue", "catalogue_paths", "default_settings", "get_case", "load_case",
-           "assert_literature", "assert_methods_agree", "check_methods", "ComparisonResult", "Entry", "compare",
+           "assert_literature", "assert_matches_exact", "assert_methods_agree", "Method", "Value", "as_method",
+           "load_method", "check_methods", "ComparisonResult", "Entry", "compare",
            "REFERENCES", "ROTATING_CANTILEVER_PROVENANCE", "ROTATING_CANTILEVER_TABLE", "Reference", "build_report"]

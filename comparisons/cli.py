@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import argparse
 import sys
 import time
 
@@ -24,29 +25,75 @@ def _modes(text):
     return parse_modes(text)
 
 
+class _Against(argparse.Action):
+    """--against FILE [--name NAME]: each --name names the --against before it."""
+
+    def __call__(self, parser, namespace, value, option_string=None):
+        pairs = list(getattr(namespace, "against", None) or [])
+        if option_string == "--name":
+            if not pairs or pairs[-1][1] is not None:
+                parser.error("--name must follow the --against FILE it names")
+            pairs[-1] = (pairs[-1][0], value)
+        else:
+            pairs.append((value, None))
+        namespace.against = pairs
+
+
+def _against(args) -> list:
+    """The --against models (a --name names the --against before it; else the file's name or stem)."""
+    from .methods import load_method
+
+    return [load_method(spec, name=name) for spec, name in (args.against or [])]
+
+
+def _rtol(args):
+    if args.rtol is None:
+        return None
+    if not args.rtol > 0 or args.rtol != args.rtol or args.rtol == float("inf"):
+        raise ConfigError("--rtol", f"must be a positive relative error, got {args.rtol!r}")
+    return args.rtol
+
+
+def _status(results, users, strict) -> int:
+    """0 when every checked entry of the --against models is accurate (1 when not); --strict: every entry."""
+    names = [u.name for u in users]
+    bad = sum(len(r.inaccurate(names)) for r in results) if names else 0
+    if strict:
+        bad += sum(len(r.failures) for r in results)
+    return 1 if bad else 0
+
+
 def _cmd_report(args) -> int:
     from .report import build_report
 
     t0 = time.perf_counter()
     methods = _methods(args.methods) if args.methods else None
-    doc = build_report(args.config, args.out, quick=args.quick, methods=methods)
+    users = _against(args)
+    doc = build_report(args.config, args.out, quick=args.quick, methods=methods, against=users, rtol=_rtol(args))
     n_fail = sum(len(r.failures) for r in doc["_results"])
-    print(f"report written to {args.out}/index.html (report.md, results.json) in {time.perf_counter() - t0:.0f} s; "
-          f"{sum(r.counts().get('pass', 0) for r in doc['_results'])} pass, {n_fail} FAIL/error", file=sys.stdout)
-    return 1 if (args.strict and n_fail) else 0
+    n_ok = sum(r.counts().get(v, 0) for r in doc["_results"] for v in ("pass", "converged", "accurate"))
+    line = (f"report written to {args.out}/index.html (report.md, results.json) in {time.perf_counter() - t0:.0f} s; "
+            f"{n_ok} pass/converged/accurate, {n_fail} FAIL/error/INACCURATE")
+    if users:
+        n_inacc = sum(len(r.inaccurate([u.name for u in users])) for r in doc["_results"])
+        line += f"; {', '.join(u.name for u in users)}: {n_inacc} entries INACCURATE or failing"
+    print(line, file=sys.stdout)
+    return _status(doc["_results"], users, args.strict)
 
 
 def _cmd_compare(args) -> int:
-    from .harness import compare
+    from .harness import ALL_QUANTITIES, compare
 
     case = load_case(args.config)
     methods = _methods(args.methods) if args.methods else case.settings["methods"]
     quantities = [q.strip() for q in args.quantities.split(",")] if args.quantities else None
     if quantities:
         for q in quantities:
-            if q not in QUANTITIES:
-                raise ConfigError("--quantities", f"unknown quantity {q!r}; known: {', '.join(QUANTITIES)}")
-    result = compare(case, methods=methods, modes=_modes(args.modes), quantities=quantities, quick=args.quick)
+            if q not in ALL_QUANTITIES:
+                raise ConfigError("--quantities", f"unknown quantity {q!r}; known: {', '.join(ALL_QUANTITIES)}")
+    users = _against(args)
+    result = compare(case, methods=methods, modes=_modes(args.modes), quantities=quantities, quick=args.quick,
+                     against=users, rtol=_rtol(args))
     if args.json:
         d = result.to_dict()
         for run in d.get("runs", []):
@@ -55,7 +102,17 @@ def _cmd_compare(args) -> int:
         print_json(d)
     else:
         print(result.table())
-    return 1 if (args.strict and result.failures) else 0
+    return _status([result], users, args.strict)
+
+
+def _add_against(p):
+    p.add_argument("--against", action=_Against, metavar="FILE", default=[],
+                   help="your model, compared with the exact one (repeatable): a .csv/.npz time history "
+                        "(t,Omega1,Omega2[,Omega3]), a .toml/.json values file, or package.module:function")
+    p.add_argument("--name", action=_Against, dest="against", metavar="NAME",
+                   help="name of the --against model before it (default: the file's 'name', else its stem)")
+    p.add_argument("--rtol", type=float, help="accuracy requirement (relative error) of every method "
+                                              "(default: the case's required_accuracy, 1e-3)")
 
 
 def register(sub):
@@ -66,6 +123,7 @@ def register(sub):
     p.add_argument("--quick", action="store_true", help="fewer modes, coarser grids, short exudyn records")
     p.add_argument("--methods", help="comma list restricting the methods (impedance,modal,multibody)")
     p.add_argument("--strict", action="store_true", help="exit 1 if any entry fails")
+    _add_against(p)
     p.set_defaults(func=_cmd_report)
     p = sub.add_parser("compare", help="print the verification matrix of one configuration")
     p.add_argument("config", help="case file or system description")
@@ -75,4 +133,5 @@ def register(sub):
     p.add_argument("--quick", action="store_true", help="short exudyn records")
     p.add_argument("--json", action="store_true", help="one JSON object (ComparisonResult.to_dict, no time series)")
     p.add_argument("--strict", action="store_true", help="exit 1 if any entry fails")
+    _add_against(p)
     p.set_defaults(func=_cmd_compare)

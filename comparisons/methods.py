@@ -552,10 +552,14 @@ class TimeHistoryMethod(Method):
 class StateSpaceMethod(Method):
     """A python-control LTI with the hub channels (:meth:`Method.from_state_space`).
 
-    Derived: the poles (``control.poles``); the nutation, the pole nearest
-    the rigid composite's nutation root (its direction from the pole's
-    (Omega1, Omega2) eigenvector: prograde when they turn in the sense of
-    the spin); the margin matrix ``K = P A(0)_12 / W`` from the frequency
+    Derived: the poles (eigenvalues of the state matrix); the nutation, the
+    pole (Im s >= 0, |s| > 1e-6 W) whose residue in the transverse block
+    (M1, M2) -> (Omega1, Omega2) is largest, i.e. the mode the hub's
+    transverse rotation feels most (on the bundled cases the same root as
+    the modal model's continuation from the rigid body, except past Model
+    2's limit, where the models themselves disagree on the labelling); its
+    direction from the pole's (Omega1, Omega2) eigenvector: prograde when
+    they turn in the sense of the spin; the margin matrix ``K = P A(0)_12 / W`` from the frequency
     response (``A = inv(G)``, extrapolated to s = 0 from s = +-1e-5 W on the
     real axis, translation condensed as in the models); the verdict (K
     positive definite, no real pole in the right half plane); and the
@@ -633,20 +637,27 @@ class StateSpaceMethod(Method):
         return Stability(stable=bool(lam > 0 and not real_unstable), margin=lam, margin_matrix=K)
 
     def nutation(self, system) -> Nutation:
-        from ..derived import rigid_nutation_root
-
-        A = self.state_space(system)[0]
+        A, B, C, _ = self.state_space(system)
         w, V = np.linalg.eig(A)
-        s0 = rigid_nutation_root(system)
-        cand = [k for k in range(len(w)) if w[k].imag >= 0]
-        k = min(cand, key=lambda k: abs(w[k] - s0))
-        s = complex(w[k])
-        if abs(s.imag) <= 1e-12 * max(abs(s), 1e-300):
+        try:
+            L = np.linalg.inv(V)
+        except np.linalg.LinAlgError as err:
+            raise NumericalError(f"{self.name}: the state matrix is defective (no eigenvector basis)") from err
+        W = system.spin_rate
+        best, k_best = -1.0, None
+        for k in range(len(w)):
+            if w[k].imag < 0 or abs(w[k]) <= 1e-6 * W:
+                continue
+            # residue of the transverse block (M1, M2) -> (Omega1, Omega2) at this pole
+            r = np.linalg.norm(np.outer(C[:2] @ V[:, k], L[k] @ B[:, :2]), 2)
+            if r > best:
+                best, k_best = r, k
+        if k_best is None:
+            raise NumericalError(f"{self.name}: no pole away from s = 0 (no nutation)")
+        s = complex(w[k_best])
+        if abs(s.imag) <= 1e-12 * abs(s):
             return Nutation(0.0, float(s.real), s=complex(s.real, 0.0))
-        # (Omega1, Omega2) of the eigenvector: the state's output map C
-        C = self.state_space(system)[2]
-        y = C @ V[:, k]
-        a, b = y[0], y[1]
+        a, b = C[:2] @ V[:, k_best]
         sign = 1.0 if abs(a + 1j * b) >= abs(a - 1j * b) else -1.0
         return Nutation(sign * abs(s.imag), float(s.real), s=complex(s.real, abs(s.imag)))
 

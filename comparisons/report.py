@@ -101,7 +101,8 @@ def _main_entries(result: ComparisonResult, modes) -> list:
     return [e for e in result.entries if e.method != "modal" or (e.modes in keep and (e.basis == "cantilever" or e.modes in (1, top)))]
 
 
-def run_case(case: Case, out: Path, quick: bool, methods, bar: ProgressBar, offset: float, weight: dict) -> dict:
+def run_case(case: Case, out: Path, quick: bool, methods, bar: ProgressBar, offset: float, weight: dict,
+             against=(), rtol=None) -> dict:
     """Compare one case and draw its figures into ``out / case.name``."""
     from .figures import campbell_data, map_data, plot_campbell, plot_convergence, plot_map, plot_time_history
 
@@ -120,7 +121,7 @@ def run_case(case: Case, out: Path, quick: bool, methods, bar: ProgressBar, offs
 
     t0 = time.perf_counter()
     result = compare(case, methods=methods, modes=cfg["modes"], quick=quick,
-                     progress=stage("comparison", weight["compare"]))
+                     progress=stage("comparison", weight["compare"]), against=against, rtol=rtol)
     t_compare = time.perf_counter() - t0
     figures, data, errors = {}, {}, {}
     system = case.system
@@ -174,7 +175,7 @@ def _weights(case: Case, methods, quick: bool) -> dict:
     return w
 
 
-def build_report(configs, out, quick: bool = False, methods=None, stream=None) -> dict:
+def build_report(configs, out, quick: bool = False, methods=None, stream=None, against=(), rtol=None) -> dict:
     """Write the verification report for ``configs`` into ``out``.
 
     Parameters
@@ -188,6 +189,10 @@ def build_report(configs, out, quick: bool = False, methods=None, stream=None) -
         Restrict the methods (default: each case's own list).
     stream : file, optional
         Where the progress bar goes (default stderr).
+    against : sequence of Method, optional
+        User models compared in every case (:mod:`.methods`).
+    rtol : float, optional
+        Accuracy requirement of every method (default: each case's).
 
     Returns
     -------
@@ -216,7 +221,7 @@ def build_report(configs, out, quick: bool = False, methods=None, stream=None) -
     done = 0.0
     sections = []
     for c, ms, w in plans:
-        sections.append(run_case(c, out, quick, ms, bar, done, w))
+        sections.append(run_case(c, out, quick, ms, bar, done, w, against=against, rtol=rtol))
         done += sum(w.values())
     bar.update(done, "Kulla's Figs. 4-7")
     kulla = [f"kulla/{p.name}" for p in save_kulla_figures(out / "kulla", points=(QUICK if quick else FULL)["kulla_points"])]
