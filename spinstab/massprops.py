@@ -7,9 +7,62 @@ kg m^2, body axes.
 
 from __future__ import annotations
 
+import math
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from .system import MassProperties, System, hub_rod_geometry
+if TYPE_CHECKING:  # annotations only: spinstab.system imports this module, not the reverse
+    from .system import System
+
+#: spinstab.system.RADIAL (the rod kind), repeated here so that this module imports nothing of the system's
+_RADIAL = "radial"
+
+
+@dataclass(frozen=True)
+class MassProperties:
+    """Composite (undeformed) mass properties.
+
+    Attributes
+    ----------
+    mass : float
+        Total mass, kg.
+    center_of_mass : ndarray, shape (3,)
+        Composite centre of mass relative to the central body's centre of
+        mass, body axes, m.
+    inertia : ndarray, shape (3, 3)
+        Inertia tensor J = sum m (|p|^2 1 - p p^T) about the composite centre
+        of mass, kg m^2. ``inertia[0, 1]`` is the tensor component I12 (minus
+        the engineering product of inertia).
+    """
+
+    mass: float
+    center_of_mass: np.ndarray
+    inertia: np.ndarray
+
+
+
+def hub_rod_geometry(rods) -> tuple[np.ndarray, np.ndarray]:
+    """Roots (relative to the central body's centre of mass) and unit directions of rods, m, shapes (n, 3).
+
+    Row i equals ``rod_root_in_hub_frame(rods[i])`` and ``rod_direction(rods[i])``.
+    """
+    roots, directions = [], []
+    for rod in rods:
+        if rod.kind == _RADIAL:
+            phi = math.radians(rod.azimuth_deg)
+            c, s = math.cos(phi), math.sin(phi)
+            e = (0.0 if abs(c) < 1e-15 else c, 0.0 if abs(s) < 1e-15 else s, 0.0)
+            roots.append((rod.root * e[0] + 0.0, rod.root * e[1] + 0.0, rod.root * e[2] + rod.height))
+        else:
+            e = (0.0, 0.0, 1.0 if rod.direction == "+3" else -1.0)
+            roots.append((0.0, 0.0, rod.root))
+        directions.append(e)
+    return (np.array(roots, dtype=float).reshape(-1, 3), np.array(directions, dtype=float).reshape(-1, 3))
+
+
+
 
 
 def point_inertia(mass: float, position) -> np.ndarray:

@@ -26,6 +26,8 @@ from typing import NamedTuple
 import numpy as np
 
 from .errors import ConfigError
+# mass properties: one-way dependency (massprops needs nothing of this module)
+from .massprops import MassProperties, _composite, hub_rod_geometry  # noqa: F401  (re-exported)
 
 RADIAL = "radial"
 AXIAL = "axial"
@@ -214,28 +216,6 @@ class RodFrame:
 
 
 @dataclass(frozen=True)
-class MassProperties:
-    """Composite (undeformed) mass properties.
-
-    Attributes
-    ----------
-    mass : float
-        Total mass, kg.
-    center_of_mass : ndarray, shape (3,)
-        Composite centre of mass relative to the central body's centre of
-        mass, body axes, m.
-    inertia : ndarray, shape (3, 3)
-        Inertia tensor J = sum m (|p|^2 1 - p p^T) about the composite centre
-        of mass, kg m^2. ``inertia[0, 1]`` is the tensor component I12 (minus
-        the engineering product of inertia).
-    """
-
-    mass: float
-    center_of_mass: np.ndarray
-    inertia: np.ndarray
-
-
-@dataclass(frozen=True)
 class System:
     """A spinning rigid body carrying rods and rotors.
 
@@ -367,7 +347,6 @@ def _geometry(body: Body, rods: tuple) -> _Geometry:
 
 def _validated_geometry(body: Body, rods: tuple) -> _Geometry:
     """Composite mass properties and rod frames (but eps), with the equilibrium checks."""
-    from .massprops import _composite
 
     mp, roots, directions = _composite(body, rods)
     J = mp.inertia
@@ -405,25 +384,6 @@ def _validated_geometry(body: Body, rods: tuple) -> _Geometry:
     beta = tuple(rod.tip_mass / (rod.mass_per_length * rod.length) for rod in rods)
     return _Geometry(mp.mass, mp.center_of_mass, mp.inertia, roots, directions,
                      (tuple(r), tuple(h), tuple(phi), tuple(sign), rho, beta))
-
-
-def hub_rod_geometry(rods) -> tuple[np.ndarray, np.ndarray]:
-    """Roots (relative to the central body's centre of mass) and unit directions of rods, m, shapes (n, 3).
-
-    Row i equals ``rod_root_in_hub_frame(rods[i])`` and ``rod_direction(rods[i])``.
-    """
-    roots, directions = [], []
-    for rod in rods:
-        if rod.kind == RADIAL:
-            phi = math.radians(rod.azimuth_deg)
-            c, s = math.cos(phi), math.sin(phi)
-            e = (0.0 if abs(c) < 1e-15 else c, 0.0 if abs(s) < 1e-15 else s, 0.0)
-            roots.append((rod.root * e[0] + 0.0, rod.root * e[1] + 0.0, rod.root * e[2] + rod.height))
-        else:
-            e = (0.0, 0.0, 1.0 if rod.direction == "+3" else -1.0)
-            roots.append((0.0, 0.0, rod.root))
-        directions.append(e)
-    return (np.array(roots, dtype=float).reshape(-1, 3), np.array(directions, dtype=float).reshape(-1, 3))
 
 
 def rod_direction(rod: Rod) -> np.ndarray:
