@@ -292,6 +292,11 @@ BUILTIN = {"impedance": ImpedanceMethod, "modal": ModalMethod, "multibody": Mult
 
 
 # ================================================================================ user methods
+def _row_key(where, key):
+    """``values[k].key`` (the key of a values-file row)."""
+    return where if key == "values" else f"{where}.{key}"
+
+
 def _where(method):
     return getattr(method, "source", "") or method.name
 
@@ -313,22 +318,22 @@ def _component_dict(method, quantity, comps) -> dict:
     return out
 
 
-def _value_of(method, quantity, comp, v, u) -> Value:
-    where = f"{_where(method)}: {quantity} {comp!r}".rstrip()
+def _value_of(method, quantity, comp, v, u, where=None) -> Value:
+    where = f"{_where(method)}: {quantity} {comp!r}: " if where is None else where
     if quantity == "stable":
         if not isinstance(v, (bool, np.bool_)):
-            raise ConfigError("value", f"{where}: a stability verdict must be true or false, got {v!r}")
+            raise ConfigError("value", f"{where}a stability verdict must be true or false, got {v!r}")
         return Value(bool(v))
     if v is None:
         return Value(None)
     if isinstance(v, bool) or not isinstance(v, (int, float, np.integer, np.floating)):
-        raise ConfigError("value", f"{where}: must be a number (SI units), got {v!r}")
+        raise ConfigError("value", f"{where}must be a number (SI units), got {v!r}")
     if not math.isfinite(float(v)):
-        raise ConfigError("value", f"{where}: must be finite, got {v!r}")
+        raise ConfigError("value", f"{where}must be finite, got {v!r}")
     if u is not None:
         if isinstance(u, bool) or not isinstance(u, (int, float, np.integer, np.floating)) \
                 or not math.isfinite(float(u)) or float(u) < 0:
-            raise ConfigError("uncertainty", f"{where}: must be a finite number >= 0, got {u!r}")
+            raise ConfigError("uncertainty", f"{where}must be a finite number >= 0, got {u!r}")
         u = float(u)
     return Value(float(v), u)
 
@@ -403,7 +408,7 @@ class ValuesMethod(Method):
             path = Path(source)
             self.source = str(path)
             if not path.is_file():
-                raise ConfigError("--against", f"{path}: no such file")
+                raise ConfigError("--against", f"no such file", source=str(path))
             try:
                 if path.suffix.lower() == ".json":
                     data = json.loads(path.read_text(encoding="utf-8"))
@@ -414,45 +419,45 @@ class ValuesMethod(Method):
             except ConfigError:
                 raise
             except (ValueError, OSError) as err:
-                raise ConfigError("values", f"{path}: not a readable values file: {err}") from err
+                raise ConfigError("values", f"not a readable values file: {err}", source=str(path)) from err
         if not isinstance(data, dict):
-            raise ConfigError("values", f"{self.source}: must be a table with 'values'")
+            raise ConfigError("values", "must be a table with 'values'", source=str(self.source))
         unknown = set(data) - {"name", "label", "values"}
         if unknown:
-            raise ConfigError(sorted(unknown)[0], f"{self.source}: unknown key; known: name, label, values")
+            raise ConfigError(sorted(unknown)[0], "unknown key; known: name, label, values", source=self.source)
         file_name = data.get("name")
         if file_name is not None and not isinstance(file_name, str):
-            raise ConfigError("name", f"{self.source}: must be a string")
+            raise ConfigError("name", "must be a string", source=str(self.source))
         default = Path(self.source).stem if self.source != "values" else "values"
         super().__init__(file_name or name or default, data.get("label"))
         rows = data.get("values")
         if not isinstance(rows, list) or not rows:
-            raise ConfigError("values", f"{self.source}: needs a non-empty list of values "
-                              "([[values]] tables in TOML, a \"values\" list in JSON)")
+            raise ConfigError("values", "needs a non-empty list of values ([[values]] tables in TOML, a "
+                              "\"values\" list in JSON)", source=self.source)
         self._values = {}
         for k, row in enumerate(rows):
-            where = f"{self.source}: values[{k}]"
+            where = f"values[{k}]"
             if not isinstance(row, dict):
-                raise ConfigError("values", f"{where}: must be a table")
+                raise ConfigError(_row_key(where, "values"), "must be a table", source=self.source)
             bad = set(row) - set(self.KEYS)
             if bad:
-                raise ConfigError(sorted(bad)[0], f"{where}: unknown key; known: {', '.join(self.KEYS)}")
+                raise ConfigError(_row_key(where, sorted(bad)[0]), f"unknown key; known: {', '.join(self.KEYS)}", source=self.source)
             for key in ("quantity", "value"):
                 if key not in row:
-                    raise ConfigError(key, f"{where}: missing")
+                    raise ConfigError(_row_key(where, key), "missing", source=self.source)
             q = row["quantity"]
             if q not in VALUE_QUANTITIES:
-                raise ConfigError("quantity", f"{where}: unknown quantity {q!r}; known: {', '.join(VALUE_QUANTITIES)}")
+                raise ConfigError(_row_key(where, "quantity"), f"unknown quantity {q!r}; known: {', '.join(VALUE_QUANTITIES)}", source=self.source)
             comp = row.get("component", "")
             if not isinstance(comp, str):
-                raise ConfigError("component", f"{where}: must be a string")
+                raise ConfigError(_row_key(where, "component"), "must be a string", source=self.source)
             try:
-                v = _value_of(self, q, comp, row["value"], row.get("uncertainty"))
+                v = _value_of(self, q, comp, row["value"], row.get("uncertainty"), where="")
             except ConfigError as err:
-                raise ConfigError(err.key, f"{where}: {err.reason}") from None
+                raise ConfigError(_row_key(where, err.key), err.reason, source=self.source) from None
             v.note = str(row.get("note", ""))
             if comp in self._values.get(q, {}):
-                raise ConfigError("component", f"{where}: {q} {comp!r} given twice")
+                raise ConfigError(_row_key(where, "component"), f"{q} {comp!r} given twice", source=self.source)
             self._values.setdefault(q, {})[comp] = v
 
     def values(self, system) -> dict:
@@ -490,40 +495,40 @@ class TimeHistoryMethod(Method):
 
     def _read(self, path):
         if not path.is_file():
-            raise ConfigError("--against", f"{path}: no such file")
+            raise ConfigError("--against", f"no such file", source=str(path))
         if path.suffix.lower() == ".npz":
             try:
                 with np.load(path, allow_pickle=False) as data:
                     cols = {k: np.asarray(data[k], dtype=float) for k in data.files}
             except (ValueError, OSError) as err:
-                raise ConfigError("time history", f"{path}: not a readable NPZ file: {err}") from err
+                raise ConfigError("time history", f"not a readable NPZ file: {err}", source=str(path)) from err
         else:
             try:
                 with open(path, newline="", encoding="utf-8") as fh:
                     rows = list(csv.reader(fh))
             except (OSError, UnicodeDecodeError) as err:
-                raise ConfigError("time history", f"{path}: not a readable CSV file: {err}") from err
+                raise ConfigError("time history", f"not a readable CSV file: {err}", source=str(path)) from err
             if not rows:
-                raise ConfigError("header", f"{path}: empty file; expected a header row t,Omega1,Omega2[,Omega3]")
+                raise ConfigError("header", f"empty file; expected a header row t,Omega1,Omega2[,Omega3]", source=str(path))
             header = [h.strip() for h in rows[0]]
             try:
                 body = np.array([[float(x) for x in r] for r in rows[1:] if r], dtype=float)
             except ValueError as err:
-                raise ConfigError("rows", f"{path}: non-numeric sample ({err})") from None
+                raise ConfigError("rows", f"non-numeric sample ({err})", source=str(path)) from None
             if body.ndim != 2 or body.shape[1] != len(header):
-                raise ConfigError("rows", f"{path}: every row needs {len(header)} numbers (as the header)")
+                raise ConfigError("rows", f"every row needs {len(header)} numbers (as the header)", source=str(path))
             cols = {h: body[:, k] for k, h in enumerate(header)}
         for need in self.COLUMNS[:3]:
             if need not in cols:
-                raise ConfigError(need, f"{path}: missing column; expected t,Omega1,Omega2[,Omega3] "
-                                  f"(s, rad/s body frame), got {', '.join(cols)}")
+                raise ConfigError(need, "missing column; expected t,Omega1,Omega2[,Omega3] "
+                                  f"(s, rad/s body frame), got {', '.join(cols)}", source=str(path))
         extra = set(cols) - set(self.COLUMNS)
         if extra:
-            raise ConfigError(sorted(extra)[0], f"{path}: unknown column; expected t,Omega1,Omega2[,Omega3]")
+            raise ConfigError(sorted(extra)[0], "unknown column; expected t,Omega1,Omega2[,Omega3]", source=str(path))
         t = cols["t"]
         rates = np.column_stack([cols[c] for c in self.COLUMNS[1:] if c in cols])
         if not (np.all(np.isfinite(t)) and np.all(np.isfinite(rates))):
-            raise ConfigError("rows", f"{path}: NaN or infinite samples")
+            raise ConfigError("rows", f"NaN or infinite samples", source=str(path))
         return t, rates
 
     def fit(self):
@@ -534,7 +539,7 @@ class TimeHistoryMethod(Method):
             try:
                 self._fit = fit_nutation(self.time, self.rates, skip=self.skip)
             except ValueError as err:
-                raise ConfigError("time history", f"{self.source}: {err}") from None
+                raise ConfigError("time history", f"{err}", source=str(self.source)) from None
         return self._fit
 
     @property
@@ -694,11 +699,11 @@ def load_method(spec, name=None) -> Method:
         try:
             module = importlib.import_module(mod)
         except ImportError as err:
-            raise ConfigError("--against", f"{text}: cannot import module {mod!r}: {err}") from None
+            raise ConfigError("--against", f"cannot import module {mod!r}: {err}", source=str(text)) from None
         obj = module
         for part in attr.split("."):
             if not hasattr(obj, part):
-                raise ConfigError("--against", f"{text}: module {mod!r} has no attribute {attr!r}")
+                raise ConfigError("--against", f"module {mod!r} has no attribute {attr!r}", source=str(text))
             obj = getattr(obj, part)
         if isinstance(obj, Method):
             if name:
@@ -712,7 +717,7 @@ def load_method(spec, name=None) -> Method:
         except ImportError:  # pragma: no cover
             pass
         if not callable(obj):
-            raise ConfigError("--against", f"{text}: not callable")
+            raise ConfigError("--against", f"not callable", source=str(text))
         return AutoFunctionMethod(name or attr, obj)
     raise ConfigError("--against", f"{text}: unknown kind of model; give a .csv/.npz time history, a "
                       ".toml/.json values file or package.module:function")

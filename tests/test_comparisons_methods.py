@@ -26,17 +26,27 @@ def exact(case):
     return {"nutation": m.nutation(case.system), "stability": m.stability(case.system)}
 
 
-def test_builtin_methods_through_the_protocol_give_the_harness_numbers(case):
-    """The harness's modal entries are the ModalMethod's answers, bit for bit."""
+def test_builtin_methods_through_the_protocol_give_the_native_numbers(case):
+    """Bit for bit: the harness's entries (through ImpedanceMethod / ModalMethod) equal what the
+    models' own APIs return (impedance.stability / natural_frequencies, ModalModel)."""
+    from spinstab import impedance
+
     r = compare(case, methods=("impedance", "modal"), modes=(4,), bases=("cantilever",),
-                quantities=["margin", "nutation"])
-    m = ModalMethod(4, "cantilever")
-    nut, st = m.nutation(case.system), m.stability(case.system)
+                quantities=["margin", "nutation", "decoupled"])
+    model = ModalModel(case.system, 4, "cantilever")
+    nut = model.nutation(compare_plain=False)
     (f,) = [e for e in r.select("nutation", methods=("modal",), component="frequency") if e.modes == 4]
     (g,) = [e for e in r.select("margin", methods=("modal",), component="min eig") if e.modes == 4]
-    assert f.value == nut.signed_frequency and g.value == st.margin
+    assert f.value == nut.signed_frequency and g.value == model.stability().margin
+    ex = impedance.natural_frequencies(case.system).nutation
+    sign = {"prograde": 1.0, "retrograde": -1.0}.get(ex.direction, 0.0)
     (fe,) = r.select("nutation", methods=("impedance",), component="frequency")
-    assert fe.value == ImpedanceMethod().nutation(case.system).signed_frequency
+    (me,) = r.select("margin", methods=("impedance",), component="min eig")
+    assert fe.value == sign * ex.frequency and me.value == impedance.stability(case.system).margin
+    dec = {f"rod{d['rod']} {d['plane']} {k + 1}": f for d in impedance.decoupled_frequencies(case.system)
+           for k, f in enumerate(sorted(d["frequencies"])[:3])}
+    for e in r.select("decoupled", methods=("impedance",)):
+        assert e.value == dec[e.component]
 
 
 def test_modal_self_consistency_is_converged_and_accuracy_is_its_own_verdict():
