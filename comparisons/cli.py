@@ -55,9 +55,14 @@ def _rtol(args):
 
 
 def _status(results, users, strict) -> int:
-    """0 when every checked entry of the --against models is accurate (1 when not); --strict: every entry."""
+    """0 when every checked entry of the --against models is accurate (1 when not, or when nothing of a
+    model could be checked); --strict: also every built-in entry's own check."""
     names = [u.name for u in users]
     bad = sum(len(r.inaccurate(names)) for r in results) if names else 0
+    for n in names:
+        if not any(e.accuracy is not None for r in results for e in r.entries if e.method == n):
+            print(f"spinstab: {n}: nothing checked (it answers none of the quantities compared)", file=sys.stderr)
+            bad += 1
     if strict:
         bad += sum(len(r.failures) for r in results)
     return 1 if bad else 0

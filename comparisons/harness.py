@@ -905,7 +905,7 @@ def multibody_points(system, crit_cfg, ex, sides):
 
 def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, progress):
     from .. import multibody as mb
-    from .. import impedance
+    from .methods import ImpedanceMethod, MultibodyMethod
 
     points = multibody_points(system, crit_cfg, ex, cfg.get("sides"))
     periods = cfg["quick_periods"] if quick else cfg["periods"]
@@ -913,12 +913,13 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
     for k, (at, sp) in enumerate(points):
         progress(k / len(points), f"exudyn run {k + 1}/{len(points)}" + (f" ({at})" if at else ""))
         try:
+            side = ImpedanceMethod()
             if at or "nutation" not in ex:
-                nut = impedance.natural_frequencies(sp).nutation
-                ref_f, ref_g = _signed(nut), float(nut.growth_rate)
+                nut = side.nutation(sp)
+                ref_f, ref_g = float(nut.signed_frequency), float(nut.growth_rate)
             else:
                 ref_f, ref_g = ex["nutation"]["frequency"], ex["nutation"]["growth rate"]
-            ref_stable = bool(impedance.stability(sp).stable)
+            ref_stable = bool(side.stability(sp).stable)
         except Exception as err:  # the exact prediction is needed for the record length
             result.entries.append(Entry("nutation", "frequency", "multibody", "multibody", None, None,
                                         "exact model", None, None, "", "error",
@@ -938,16 +939,14 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
         companion = int(cfg.get("companion_elements", int(cfg["elements"]) // 2) or 0)
         share = 0.7 if companion else 1.0
         try:
-            sim = mb.simulate(sp, duration=duration, elements=int(cfg["elements"]), step=step,
-                              perturbation=float(cfg["perturbation"]),
-                              progress=lambda f, k=k: progress((k + share * f) / len(points),
-                                                               f"exudyn run {k + 1}"))
+            # the reported run and its companion with fewer elements, each a MultibodyMethod
+            sim = MultibodyMethod(int(cfg["elements"]), step, duration, float(cfg["perturbation"])).simulate(
+                sp, progress=lambda f, k=k: progress((k + share * f) / len(points), f"exudyn run {k + 1}"))
             coarse = None
             if companion:
-                coarse = mb.simulate(sp, duration=duration, elements=companion, step=step,
-                                     perturbation=float(cfg["perturbation"]),
-                                     progress=lambda f, k=k: progress((k + share + (1 - share) * f) / len(points),
-                                                                      f"exudyn run {k + 1} ({companion} el)"))
+                coarse = MultibodyMethod(companion, step, duration, float(cfg["perturbation"])).simulate(
+                    sp, progress=lambda f, k=k: progress((k + share + (1 - share) * f) / len(points),
+                                                         f"exudyn run {k + 1} ({companion} el)"))
         except Exception as err:  # NumericalError, or exudyn's own: reported, never hidden
             run["error"] = f"{type(err).__name__}: {err}"
             run["wall_time"] = time.perf_counter() - t0

@@ -272,20 +272,33 @@ class MultibodyMethod(Method):
         super().__init__()
         self.elements, self.step, self.duration, self.perturbation = int(elements), step, duration, perturbation
         self.last = None
+        self._runs = {}
 
     @property
     def label(self) -> str:
         return f"multibody {self.elements} el"
 
-    def simulate(self, system):
+    def simulate(self, system, progress=None):
+        """One exudyn run (:func:`spinstab.multibody.simulate`) with this method's settings; kept in ``last``."""
         from .. import multibody as mb
 
         self.last = mb.simulate(system, duration=self.duration, elements=self.elements, step=self.step,
-                                perturbation=self.perturbation)
+                                perturbation=self.perturbation, progress=progress)
         return self.last
 
+    def run(self, system):
+        """The run of ``system`` (simulated once per system)."""
+        k = id(system)
+        if k not in self._runs:
+            self._runs[k] = (system, self.simulate(system))
+        return self._runs[k][1]
+
     def nutation(self, system) -> Nutation:
-        return Nutation.of(self.simulate(system).nutation)
+        return Nutation.of(self.run(system).nutation)
+
+    def stability(self, system) -> Stability:
+        """The record's verdict (None when its growth rate is not significant); no margin."""
+        return Stability(stable=self.run(system).stable)
 
 
 BUILTIN = {"impedance": ImpedanceMethod, "modal": ModalMethod, "multibody": MultibodyMethod}
