@@ -317,6 +317,14 @@ class ComparisonResult:
         from ..cli import table
 
         head = f"{self.title} ({self.name}): " + ", ".join(f"{v} {k}" for k, v in sorted(self.counts().items()))
+        acc = {}
+        for e in self.entries:
+            if e.accuracy:
+                acc[e.accuracy] = acc.get(e.accuracy, 0) + 1
+        if acc:
+            req = sorted({e.requirement for e in self.entries if e.requirement is not None})
+            head += (f"; accuracy (required rel. error {', '.join(f'{r:g}' for r in req)}): "
+                     + ", ".join(f"{v} {k}" for k, v in sorted(acc.items())))
         return head + "\n" + table(self.table_rows(entries), self.HEADERS)
 
     def markdown(self, entries=None) -> str:

@@ -30,7 +30,7 @@ from ..errors import ConfigError, NumericalError
 from ..paths import get_parameter, set_parameter
 from ..system import System
 from .model import ModalModel, _check_basis, _check_modes
-from .shapes import BASES, cantilever_betas
+from .shapes import BASES
 
 QUANTITIES = ("margin", "critical", "nutation")
 #: Default number of scan points of a parameter range.
@@ -237,12 +237,11 @@ def _modal_indicators(system, path, modes, basis):
 def _axial_indicator(system: System) -> float:
     """min over axial rods of ``eps beta1^4 - 1`` (> 0: subcritical), +1 without axial rods.
 
-    ``beta1`` is the first cantilever root with the rod's tip mass: the
-    exact rule ``omega_1 > W`` in closed form.
+    The exact rule ``omega_1 > W`` in closed form: :func:`spinstab.derived.axial_subcriticality`.
     """
-    vals = [fr.epsilon * cantilever_betas(1, float(fr.tip_mass_ratio))[0] ** 4 - 1.0
-            for fr in system.rod_frames if fr.rod.kind != "radial"]
-    return float(min(vals, default=1.0))
+    from ..derived import axial_subcriticality
+
+    return float(min(axial_subcriticality(system).values(), default=1.0))
 
 
 def _exact_indicators_fn(system, path):
