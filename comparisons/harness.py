@@ -387,8 +387,8 @@ class ComparisonResult:
             return fig
         ratio = [max(e.error, 1e-17) / max(e.tolerance, 1e-300) for e in checked]
         colours = {"impedance": "C0", "modal": "C1", "multibody": "C2"}
-        for k, m in enumerate(self.user_methods):
-            colours[m] = f"C{3 + k % 7}"
+        for k, m in enumerate(self.user_methods):  # not C3 (red: the failure line and edges)
+            colours[m] = ("C4", "C5", "C6", "C8", "C9", "C7")[k % 6]
         y = np.arange(len(checked))
         ax.barh(y, ratio, color=[colours.get(e.method, "grey") for e in checked],
                 edgecolor=["red" if r > 1 else "none" for r in ratio])
@@ -397,6 +397,11 @@ class ComparisonResult:
         ax.set_yticks(y, [f"{e.quantity} {e.component} {'@ ' + e.at if e.at else ''} | {e.label}"
                           for e in checked], fontsize=6)
         ax.invert_yaxis()
+        from matplotlib.patches import Patch
+
+        shown = list(dict.fromkeys(e.method for e in checked))
+        ax.legend(handles=[Patch(color=colours.get(m, "grey"), label=m) for m in shown], fontsize=6,
+                  loc="lower right")
         ax.set_xlabel("relative error / tolerance (fails right of the red line)")
         ax.set_title(f"{self.title}: verification matrix", fontsize=9)
         return fig
