@@ -13,7 +13,16 @@ nutation               ``frequency`` (signed body-frame frequency, rad/s, > 0
                        prograde), ``growth rate`` (1/s)
 decoupled              the three lowest decoupled frequencies of each distinct rod
                        and plane (rad/s, body frame)
+mobility               ``max rel. error`` of a state space's hub mobility against
+                       the exact inv(A(s)) (dimensionless; user state spaces)
 =====================  ============================================================
+
+(:mod:`.quantities`: the components, units and checks as types.) Every model
+is a :class:`~.methods.Method`; the three built-in ones are adapters of the
+models' APIs, a user's model comes in through ``against=`` (or ``methods=``)
+in one of four ways (:mod:`.methods`) and is held to the exact model under its
+own policy: 3 stated/fitted uncertainties where it has them, else the
+accuracy requirement.
 
 Methods and what they are held to
 ---------------------------------
@@ -50,10 +59,19 @@ Methods and what they are held to
 Errors are relative: ``|value - reference| / scale`` with ``scale =
 |reference|`` (margins: at least 1e-9 of the largest principal inertia;
 growth rates: ``|s|`` of the exact nutation root, i.e. the error of the
-growth rate relative to the nutation frequency). Verdicts: "pass",
-"FAIL", "reference" (the exact model without literature), "n/a" (not
-computable for that method, e.g. decoupled frequencies from exudyn, or N <
-component), "error" (the method raised NumericalError; the note says why).
+growth rate relative to the nutation frequency). Verdicts (the method's own
+check): "pass" / "FAIL" (literature, uncertainty, equal stability verdicts),
+"converged" / "FAIL" (the modal self-consistency: the error is within its
+own convergence estimate, which says nothing about accuracy), "accurate" /
+"INACCURATE" (a user's value without uncertainty), "reference" (the exact
+model without literature), "n/a" (not computable for that method, e.g.
+decoupled frequencies from exudyn, or N < component), "error" (the method
+raised; the note says why).
+
+Accuracy (every method but the exact one, :func:`judge_accuracy`): the
+relative error against the requirement ``rtol`` (``compare(..., rtol=)``,
+else the case's ``required_accuracy``, default 1e-3): "accurate",
+"INACCURATE" or None; in the entry's ``requirement`` and ``accuracy``.
 """
 
 from __future__ import annotations
@@ -72,6 +90,7 @@ from ..paths import get_parameter, set_parameter
 from ..results import Nutation, Stability
 from ..system import System
 from .cases import METHODS, QUANTITIES, REQUIRED_ACCURACY, Case, default_settings
+from .quantities import QUANTITY
 
 #: Modal tolerance: safety factor on |q_N - q_2N|.
 MODAL_SAFETY = 3.0
@@ -165,19 +184,9 @@ ALL_QUANTITIES = tuple(QUANTITIES) + ("mobility",)
 
 
 def unit_of(system_or_path, quantity: str, component: str = "") -> str:
-    """SI unit of a quantity's component ("critical": the unit of its parameter path)."""
-    if quantity == "nutation":
-        return "1/s" if component == "growth rate" else "rad/s"
-    if quantity == "critical":
-        leaf = component.split(" #")[0].split(".")[-1].split("[")[0]
-        return PATH_UNITS.get(leaf, "")
-    return UNITS.get(quantity, "")
-
-
-#: SI units of the parameters a critical path can name (spinstab.paths).
-PATH_UNITS = {"spin_rate": "rad/s", "mass": "kg", "inertia": "kg m^2", "length": "m", "mass_per_length": "kg/m",
-              "bending_stiffness": "N m^2", "root": "m", "azimuth_deg": "deg", "height": "m", "tip_mass": "kg",
-              "damping": "s", "momentum": "N m s"}
+    """SI unit of a quantity's component (:class:`~.quantities.Quantity`)."""
+    q = QUANTITY.get(quantity)
+    return q.unit(component) if q is not None else ""
 
 
 def _fmt(v, digits=10):
@@ -1019,9 +1028,6 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
 MOBILITY_SHIFT = 0.2
 MOBILITY_SPAN = 2.0
 MOBILITY_POINTS = 81
-#: Fixed components of the quantities (critical and decoupled are named by path / rod).
-FIXED_COMPONENTS = {"margin": ("min eig", "K11", "K22"), "stable": ("",), "nutation": ("frequency", "growth rate"),
-                    "mobility": ("max rel. error",)}
 
 
 def mobility_error(method, system, exact_method=None, points: int = MOBILITY_POINTS) -> float:
@@ -1047,22 +1053,8 @@ def mobility_error(method, system, exact_method=None, points: int = MOBILITY_POI
 
 
 def _check_component(method, quantity, comp, crit_cfg):
-    import re
-
     where = f"{getattr(method, 'source', '') or method.name}: {quantity} {comp!r}"
-    if quantity in FIXED_COMPONENTS:
-        if comp not in FIXED_COMPONENTS[quantity]:
-            raise ConfigError("component", f"{where}: unknown component; known: "
-                              + ", ".join(repr(c) for c in FIXED_COMPONENTS[quantity]))
-    elif quantity == "critical":
-        path = crit_cfg["path"] if crit_cfg else "spin_rate"
-        if not re.fullmatch(re.escape(path) + r" #\d+", comp):
-            raise ConfigError("component", f"{where}: the case's critical values are '{path} #1', "
-                              f"'{path} #2', ... (ascending)")
-    elif quantity == "decoupled":
-        if not re.fullmatch(r"rod\d+ (meridian|equatorial|axial) \d+", comp):
-            raise ConfigError("component", f"{where}: decoupled components are 'rod<i> <plane> <k>' "
-                              "(plane meridian, equatorial or axial), e.g. 'rod0 meridian 1'")
+    QUANTITY[quantity].check(comp, where, crit_cfg["path"] if crit_cfg else "spin_rate")
 
 
 def _user_values(method, system, quantities, crit_cfg, auto):
