@@ -229,3 +229,43 @@ def test_compare_against_cli_exit_status_and_json(case, exact, tmp_path, capsys)
     plain.write_text(json.dumps({"values": [{"quantity": "nutation", "component": "frequency", "value": f0}]}))
     assert main(args + ["--against", str(plain), "--name", "their model"]) == 0
     assert "their model" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------------------- a Method subclass
+class _MyModel(Method):
+    """A user's model answering the protocol's questions itself (here: 8 rotating modes underneath)."""
+
+    name = "my solver"
+
+    def __init__(self, modes):
+        super().__init__()
+        self.inner = ModalMethod(modes, "rotating")
+
+    @property
+    def label(self):
+        return f"{self.name} ({self.inner.label})"
+
+    def critical(self, system, path, lo, hi, points=41):
+        return self.inner.critical(system, path, lo, hi, points=points)
+
+    def stability(self, system):
+        return self.inner.stability(system)
+
+
+def test_method_subclass_answers_critical_and_stability():
+    """False-stability craft (exact limit 0.79199 rad/s): 8 rotating modes find it within 1e-4, the
+    cantilever N = 1 model's 'no limit in range' is a FAIL."""
+    case = get_case("false_stability_radial_booms")
+    r = assert_matches_exact(case, _MyModel(8), quantity=("critical", "stable"), rtol=1e-4)
+    (e,) = r.select("critical", methods=("my solver",))
+    assert e.label == "my solver (modal N=8 rotating)" and e.unit == "rad/s" and e.accuracy == "accurate"
+
+    class _Bad(_MyModel):
+        name = "bad solver"
+
+        def __init__(self):
+            Method.__init__(self)
+            self.inner = ModalMethod(1, "cantilever")
+
+    with pytest.raises(AssertionError, match="bad solver.*FAIL"):
+        assert_matches_exact(case, _Bad(), quantity="critical", rtol=1e-3)
