@@ -102,6 +102,11 @@ class Nutation:
         (a fitted record).
     note : str
         Diagnostics (e.g. a fit's message).
+    ambiguous : bool
+        The model's identification of the nutation among its roots is not
+        unique (another root has a comparable claim).
+    candidates : list of complex
+        The competing roots when ambiguous, rad/s.
     """
 
     signed_frequency: float
@@ -110,6 +115,8 @@ class Nutation:
     frequency_uncertainty: float | None = None
     growth_rate_uncertainty: float | None = None
     note: str = ""
+    ambiguous: bool = False
+    candidates: list = field(default_factory=list)
 
     @property
     def frequency(self) -> float:
@@ -135,11 +142,15 @@ class Nutation:
         signed = 0.0 if d == "divergent" else (-abs(f) if d == "retrograde" else abs(f))
         g = getattr(native, "growth_rate", None)
         s = getattr(native, "s", None)
+        if s is None and g is not None:  # the root from its parts (Im s = |frequency| >= 0)
+            s = complex(float(g), abs(f))
         return cls(signed_frequency=signed, growth_rate=None if g is None else float(g),
                    s=None if s is None else complex(s),
                    frequency_uncertainty=getattr(native, "frequency_uncertainty", None),
                    growth_rate_uncertainty=getattr(native, "growth_rate_uncertainty", None),
-                   note=getattr(native, "message", "") or "")
+                   note=getattr(native, "message", "") or "",
+                   ambiguous=bool(getattr(native, "ambiguous", False)),
+                   candidates=[complex(getattr(c, "s", c)) for c in (getattr(native, "candidates", None) or [])])
 
     def components(self) -> dict:
         """``frequency`` (signed, rad/s) and ``growth rate`` (1/s)."""

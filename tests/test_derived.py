@@ -88,3 +88,20 @@ def test_equal_rods_are_grouped_and_a_different_stiffness_splits_them():
     data = copy.deepcopy(CRAFT)
     data["rods"][1]["bending_stiffness"] = 2.5
     assert equal_rod_classes(system_from_dict(data)) == [[0], [1], [2]]
+
+
+def test_nutation_conversions_share_one_sign_convention():
+    """The three native nutation types (exact, modal, fitted record) convert to the same signed
+    frequency: > 0 prograde, < 0 retrograde, 0 divergent; the root is g + j |f|."""
+    from types import SimpleNamespace
+
+    from spinstab.results import Nutation
+
+    exact_like = SimpleNamespace(frequency=0.3, growth_rate=-1e-3, direction="retrograde")
+    n = Nutation.of(exact_like)
+    assert n.signed_frequency == -0.3 and n.direction == "retrograde" and n.s == complex(-1e-3, 0.3)
+    fit_like = SimpleNamespace(frequency=0.3, growth_rate=2e-3, direction="prograde", frequency_uncertainty=1e-5,
+                               growth_rate_uncertainty=2e-6, message="nutation grows")
+    n = Nutation.of(fit_like)
+    assert n.signed_frequency == 0.3 and n.frequency_uncertainty == 1e-5 and n.note == "nutation grows"
+    assert Nutation.of(SimpleNamespace(frequency=0.0, growth_rate=0.1, direction="divergent")).signed_frequency == 0.0
