@@ -1063,7 +1063,12 @@ def _user_values(method, system, quantities, crit_cfg, auto):
 
     vals, notes = {}, {}
     if isinstance(method, AutoFunctionMethod):
-        delegate = method.delegate(system)
+        try:
+            delegate = method.delegate(system)
+        except ConfigError:
+            raise
+        except Exception as err:  # the user's function failing is reported, not hidden
+            return method, {}, {"*": f"error: {type(err).__name__}: {err}"}
         if delegate is not None:
             method = delegate
     answers = method.answers
@@ -1077,7 +1082,7 @@ def _user_values(method, system, quantities, crit_cfg, auto):
             notes[quantity] = f"error: {type(err).__name__}: {err}"
 
     if "values" in answers:
-        attempt("*", lambda: vals.update(typed_values(method, None) if False else method.values(system)))
+        attempt("*", lambda: vals.update(method.values(system)))
     if "stability" in answers and ("margin" in quantities or "stable" in quantities):
         def st():
             for q, c in typed_values(method, method.stability(system)).items():

@@ -737,30 +737,36 @@ def load_method(spec, name=None) -> Method:
 
 
 class AutoFunctionMethod(FunctionMethod):
-    """A callable whose return decides its kind: an LTI becomes a state space, else values."""
+    """A callable whose return decides its kind: an LTI becomes a state space, else values.
+
+    The function is called once per system.
+    """
 
     def __init__(self, name, function, label=None):
         super().__init__(name, function, label)
-        self._ss = None
+        self._out = {}
 
-    def _lti(self, system):
-        import control
+    def _call(self, system):
+        k = id(system)
+        if k not in self._out:
+            self._out[k] = (system, self.function(system))
+        return self._out[k][1]
 
-        out = self.function(system)
-        return out if isinstance(out, control.LTI) else None, out
+    def _is_lti(self, out):
+        try:
+            import control
+        except ImportError:  # pragma: no cover
+            return False
+        return isinstance(out, control.LTI)
 
     def values(self, system) -> dict:
-        lti, out = self._lti(system)
-        if lti is not None:
-            self._ss = StateSpaceMethod(self.name, lti, self._label)
-            return {}
-        return typed_values(self, out)
+        out = self._call(system)
+        return {} if self._is_lti(out) else typed_values(self, out)
 
     def delegate(self, system):
         """The state-space method when the function returns an LTI, else None."""
-        if self._ss is None:
-            self.values(system)
-        return self._ss
+        out = self._call(system)
+        return StateSpaceMethod(self.name, out, self._label) if self._is_lti(out) else None
 
 
 def as_method(m, name=None) -> Method:

@@ -269,3 +269,13 @@ def test_method_subclass_answers_critical_and_stability():
 
     with pytest.raises(AssertionError, match="bad solver.*FAIL"):
         assert_matches_exact(case, _Bad(), quantity="critical", rtol=1e-3)
+
+
+def test_a_failing_user_function_is_an_error_entry_not_a_traceback(case):
+    def broken(system):
+        raise RuntimeError("solver diverged")
+
+    r = compare(case.system, methods=("impedance", broken), quantities=["nutation"])
+    (e,) = r.select(methods=("broken",))
+    assert e.verdict == "error" and "solver diverged" in e.note and e.accuracy == "INACCURATE"
+    assert not r.accurate(["broken"])
