@@ -41,6 +41,9 @@ HUB_LOADS = ("M1", "M2", "M3", "K1", "K2", "K3")
 _U = np.finfo(float).eps
 #: Safety factor of the first-order error bound of the refined nutation root.
 ROOT_BOUND_FACTOR = 64.0
+#: A Newton step below ``ROUNDING_STEP * u * max(|s|, spin rate)`` ends the refinement:
+#: the iterate is at the rounding floor of det A~(s).
+ROUNDING_STEP = 64.0
 #: Default largest number of modes per bending plane accepted.
 MAX_MODES = 200
 
@@ -664,13 +667,19 @@ class ModalModel:
             hist.append(abs(delta))
             if abs(delta) <= 4 * _U * max(abs(s), 1e-300) or abs(delta) < 1e-300:
                 break
+            if abs(delta) <= ROUNDING_STEP * _U * max(abs(s), W):
+                # At the rounding floor: the iterates now wander by a few ulps of
+                # |s| (the step of SciSpin-1's 2-mode root settles at 1.8e-16
+                # rad/s on |s| = 0.084, above 4 u |s| = 7.5e-17).  The step left
+                # is far below the rounding-error bound of the root.
+                break
             if len(hist) > 4 and hist[-1] >= hist[-2] >= hist[-3] and hist[-1] <= 1e-10 * W:
                 break  # stagnated at rounding level
         else:
             raise NumericalError(f"Newton refinement of the nutation root did not converge in "
                                  f"{maxiter} iterations from s0 = {s0} ({self.modes} modes, "
                                  f"basis {self.basis}, elastic scale {scale:g}); last step "
-                                 f"{hist[-1] if hist else 0:g}")
+                                 f"{hist[-1] if hist else 0:g} rad/s; try another mode count or basis")
         if not bound:
             return s, None, None, it
         At, dA, E = self._reduced(s, derivative=True, scale=scale, error=True)

@@ -7,8 +7,14 @@ function in its ``cli`` module, so that every model owns its own commands.
 A model package that cannot be imported is an installation error, said so.
 
 Exit status: 0 success, 2 invalid input (one line on stderr naming the file,
-key and reason), 3 numerical trouble (the computation could not give a
-trustworthy number; the message says why and with which settings).
+key and reason; also every malformed option, at argument parsing), 3
+numerical trouble (the computation could not give a trustworthy number; the
+message says why and with which settings), 141 when the reader of the output
+went away (``spinstab ... | head``: no traceback).
+
+The argument types :func:`finite_float`, :func:`positive_float` and
+:func:`int_in` refuse non-finite numbers and out-of-range counts while the
+command line is parsed, before any file is read.
 """
 
 from __future__ import annotations
@@ -16,10 +22,13 @@ from __future__ import annotations
 import argparse
 import importlib
 import json
+import math
+import os
 import sys
 
 import numpy as np
 
+from . import __version__
 from .config import load_system
 from .errors import ConfigError, NumericalError
 
@@ -30,6 +39,49 @@ COMMAND_MODULES = (
     "spinstab.multibody.cli",
     "spinstab.comparisons.cli",
 )
+
+
+def finite_float(text) -> float:
+    """argparse type: a finite number (no inf, no nan)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"must be a number, got {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"must be a finite number, got {text!r}")
+    return value
+
+
+def positive_float(text) -> float:
+    """argparse type: a finite number > 0."""
+    value = finite_float(text)
+    if not value > 0:
+        raise argparse.ArgumentTypeError(f"must be > 0, got {text!r}")
+    return value
+
+
+def int_in(lo: int, hi: int, why: str = ""):
+    """argparse type: an integer in ``[lo, hi]``; ``why`` explains the upper bound."""
+    def parse(text) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"must be an integer, got {text!r}") from None
+        if value < lo:
+            raise argparse.ArgumentTypeError(f"must be >= {lo}, got {value}")
+        if value > hi:
+            raise argparse.ArgumentTypeError(f"must be <= {hi}, got {value}" + (f" ({why})" if why else ""))
+        return value
+    parse.__name__ = "integer"
+    return parse
+
+
+def fmt_signed(value: float, spec: str) -> str:
+    """``format(value, spec)`` without a minus sign on a value that rounds to zero."""
+    text = format(value, spec)
+    if text.startswith("-") and float(text) == 0.0:
+        text = text[1:]
+    return text
 
 
 def to_jsonable(obj):
@@ -77,9 +129,21 @@ def check_summary(system) -> dict:
     }
 
 
+def _load_system_or_case(path):
+    """A system description, or a comparison case file (its [compare] table set aside)."""
+    from .config import read_toml
+
+    data = read_toml(path)
+    if isinstance(data, dict) and "compare" in data:
+        from .comparisons.cases import load_case
+
+        return load_case(path).system
+    return load_system(path)
+
+
 def _cmd_check(args) -> int:
     for path in args.config:
-        system = load_system(path)
+        system = _load_system_or_case(path)
         summary = check_summary(system)
         if args.json:
             if len(args.config) > 1:
@@ -91,7 +155,8 @@ def _cmd_check(args) -> int:
         print(f"  spin rate {system.spin_rate:g} rad/s, translation {system.translation}, "
               f"rotor momentum {system.rotor_momentum:g} N m s")
         print(f"  composite mass {mp.mass:.6g} kg, centre of mass "
-              f"[{', '.join(f'{v:.6g}' for v in mp.center_of_mass)}] m from the body's")
+              f"[{', '.join(fmt_signed(v, '.6g') for v in mp.center_of_mass)}] m from the body's "
+              "own centre of mass (body axes)")
         print("  composite inertia about its centre of mass, kg m^2:")
         for row in mp.inertia:
             print("    [" + ", ".join(f"{v:12.6g}" for v in row) + "]")
@@ -109,10 +174,11 @@ def build_parser() -> argparse.ArgumentParser:
         prog="spinstab",
         description="Attitude stability of spinning spacecraft with elastic booms (Kulla's exact "
                     "impedance model, a truncated modal model and an exudyn multibody witness).")
+    parser.add_argument("--version", action="version", version=f"spinstab {__version__}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND")
     sub.required = True
     p = sub.add_parser("check", help="validate configurations; print mass properties and rod groups")
-    p.add_argument("config", nargs="+", help="TOML system description(s)")
+    p.add_argument("config", nargs="+", help="TOML system description(s) or comparison case files")
     p.add_argument("--json", action="store_true",
                    help="one JSON object per configuration (one line each)")
     p.set_defaults(func=_cmd_check)
@@ -129,17 +195,39 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
-def main(argv=None) -> int:
-    parser = build_parser()
-    args = parser.parse_args(argv)
+def _silence_stdout() -> None:
+    """Point stdout at /dev/null (its reader is gone), so the final flush cannot fail."""
     try:
-        return int(args.func(args) or 0)
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError, AttributeError):
+        pass
+
+
+def main(argv=None) -> int:
+    """Run the command line; return the exit status (see the module docstring)."""
+    parser = build_parser()
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as exc:  # argparse: 2 on a malformed option, 0 after --help / --version
+        return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
+    try:
+        status = int(args.func(args) or 0)
+        sys.stdout.flush()
+        return status
     except ConfigError as err:
         print(f"spinstab: error: {err}", file=sys.stderr)
         return 2
     except NumericalError as err:
         print(f"spinstab: numerical trouble: {err}", file=sys.stderr)
         return 3
+    except MemoryError:
+        print("spinstab: numerical trouble: out of memory; use fewer points, modes or elements",
+              file=sys.stderr)
+        return 3
+    except BrokenPipeError:
+        _silence_stdout()
+        return 141
     except KeyboardInterrupt:
         print("spinstab: interrupted", file=sys.stderr)
         return 130

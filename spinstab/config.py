@@ -129,7 +129,8 @@ def read_toml(path) -> dict:
     """Parse a TOML file; every failure is a :class:`ConfigError` naming the file."""
     path = Path(path)
     try:
-        text = path.read_bytes().decode("utf-8")
+        # utf-8-sig: a byte-order mark written by some Windows editors is not TOML
+        text = path.read_bytes().decode("utf-8-sig")
     except FileNotFoundError:
         raise ConfigError("", "no such file", str(path)) from None
     except (OSError, UnicodeDecodeError) as exc:
