@@ -27,9 +27,14 @@ def _modes(text):
 def _cmd_report(args) -> int:
     from .report import build_report
 
+    from ..outputs import check_output_dir
+
     t0 = time.perf_counter()
+    # every input checked before the output folder is created (nothing half-written)
+    check_output_dir(args.out, "--out")
     methods = _methods(args.methods) if args.methods else None
-    doc = build_report(args.config, args.out, quick=args.quick, methods=methods)
+    cases = [load_case(c) for c in args.config]
+    doc = build_report(cases, args.out, quick=args.quick, methods=methods)
     n_fail = sum(len(r.failures) for r in doc["_results"])
     print(f"report written to {args.out}/index.html (report.md, results.json) in {time.perf_counter() - t0:.0f} s; "
           f"{sum(r.counts().get('pass', 0) for r in doc['_results'])} pass, {n_fail} FAIL/error", file=sys.stdout)

@@ -10,17 +10,29 @@ from __future__ import annotations
 import importlib
 from pathlib import Path
 
-from ..cli import print_json, table
+from ..cli import finite_float, fmt_signed, int_in, positive_float, print_json, table
 from ..config import load_system
 from ..errors import ConfigError
+from ..outputs import check_output_dir, check_output_file, make_output_parent
+
+#: Largest scan of ``limit --points`` and ``campbell --points`` (each point is
+#: one full solve; 10000 already takes minutes).
+MAX_POINTS = 10000
+#: Largest ``--modes`` of ``frequencies --method modal``: the all-roots search
+#: grows as N^2.5 (SciSpin-1: 32 modes 2.7 s, 64 modes 7.6 s, 100 modes 23 s).
+MAX_FREQUENCY_MODES = 64
+#: Largest ``--modes`` otherwise (the modal model's own bound).
+MAX_MODES = 200
 from . import critical_values, natural_frequencies, stability
 
 
 def _add_method(p):
     p.add_argument("--method", choices=("impedance", "modal"), default="impedance",
                    help="exact impedance model (default) or the N-mode truncated model")
-    p.add_argument("--modes", type=int, default=4, help="modal: modes per rod and bending plane (default 4)")
-    p.add_argument("--basis", choices=("cantilever", "rotating"), default="cantilever",
+    p.add_argument("--modes", type=int_in(1, MAX_MODES), default=None,
+                   help=f"modal: modes per rod and bending plane (default 4, at most {MAX_MODES}; "
+                        f"frequencies: at most {MAX_FREQUENCY_MODES})")
+    p.add_argument("--basis", choices=("cantilever", "rotating"), default=None,
                    help="modal: assumed-mode basis (default: non-rotating cantilever modes)")
 
 
@@ -32,15 +44,27 @@ def _modal(name):
         raise ConfigError("--method", "the modal model is not available in this installation") from None
 
 
-def _check_modes(args):
-    if args.modes < 1:
-        raise ConfigError("--modes", f"must be >= 1, got {args.modes}")
+def _check_method(args, max_modes: int = MAX_MODES):
+    """Refuse --modes/--basis without --method modal; fill in the modal defaults."""
+    if args.method != "modal":
+        for flag, value in (("--modes", args.modes), ("--basis", args.basis)):
+            if value is not None:
+                raise ConfigError(flag, "is a setting of the modal model: add --method modal, or drop "
+                                  f"{flag} (the exact impedance model has no modes)")
+        return
+    if args.modes is None:
+        args.modes = 4
+    if args.basis is None:
+        args.basis = "cantilever"
+    if args.modes > max_modes:
+        raise ConfigError("--modes", f"at most {max_modes} for this command, got {args.modes} (its cost "
+                          f"grows as N^2.5: 64 modes take about 8 s); stability accepts up to {MAX_MODES}")
 
 
 def _cmd_stability(args):
+    _check_method(args)
     system = load_system(args.config)
     if args.method == "modal":
-        _check_modes(args)
         out = _modal("modal_stability_json")(system, args.modes, args.basis)
     else:
         out = stability(system).to_dict()
@@ -59,11 +83,9 @@ def _cmd_stability(args):
 
 
 def _cmd_frequencies(args):
+    _check_method(args, MAX_FREQUENCY_MODES)
     system = load_system(args.config)
-    if args.max_frequency is not None and not args.max_frequency > 0:
-        raise ConfigError("--max-frequency", f"must be > 0, got {args.max_frequency}")
     if args.method == "modal":
-        _check_modes(args)
         out = _modal("modal_frequencies_json")(system, args.modes, args.basis, args.max_frequency)
     else:
         out = natural_frequencies(system, args.max_frequency).to_dict()
@@ -71,8 +93,8 @@ def _cmd_frequencies(args):
         print_json(out)
         return 0
     print(f"{args.config}: natural frequencies, body frame ({out['method']})")
-    def num(v, fmt):
-        return "unresolved" if v is None else format(v, fmt)
+    def num(v, fmt):  # no "-0.000e+00" for a value that rounds to zero
+        return "unresolved" if v is None else fmt_signed(v, fmt)
 
     rows = [(num(r["frequency"], ".10g"), num(r["s"][0] if r["s"] else None, ".4e"),
              num(r.get("damping_ratio"), ".3e"), r["kind"]) for r in out["roots"]]
@@ -88,10 +110,12 @@ def _cmd_frequencies(args):
 
 
 def _cmd_limit(args):
-    system = load_system(args.config)
+    _check_method(args)
     lo, hi = args.range
+    if args.method == "modal" and args.points < 3:
+        raise ConfigError("--points", f"the modal model's scan needs >= 3 points, got {args.points}")
+    system = load_system(args.config)
     if args.method == "modal":
-        _check_modes(args)
         out = _modal("modal_limit_json")(system, args.vary, lo, hi, args.modes, args.basis,
                                          samples=args.points)
     else:
@@ -111,14 +135,12 @@ def _cmd_campbell(args):
 
     from . import campbell
 
-    system = load_system(args.config)
     lo, hi = args.range
     if not (np.isfinite(lo) and np.isfinite(hi) and 0 < lo < hi):
         raise ConfigError("--range", f"needs 0 < LO < HI (spin rates, rad/s), got {lo!r}, {hi!r}")
-    if args.points < 2:
-        raise ConfigError("--points", f"must be >= 2, got {args.points}")
-    if args.max_frequency is not None and not args.max_frequency > 0:
-        raise ConfigError("--max-frequency", f"must be > 0, got {args.max_frequency}")
+    if args.plot:
+        check_output_file(args.plot, "--plot")
+    system = load_system(args.config)
     speeds = np.linspace(lo, hi, args.points)
     result = campbell(system, speeds, args.max_frequency)
     critical = []
@@ -126,7 +148,7 @@ def _cmd_campbell(args):
         critical = critical_values(system, "spin_rate", lo, hi).critical
         import matplotlib.pyplot as plt
         fig = result.plot(critical=critical)
-        fig.savefig(args.plot, dpi=150, bbox_inches="tight")
+        fig.savefig(make_output_parent(args.plot), dpi=150, bbox_inches="tight")
         plt.close(fig)
     out = result.to_dict()
     if args.json:
@@ -146,6 +168,7 @@ def _cmd_campbell(args):
 def _cmd_figures(args):
     from .figures import save_kulla_figures
 
+    check_output_dir(args.out, "--out")
     for path in save_kulla_figures(Path(args.out)):
         print(path)
     return 0
@@ -160,8 +183,8 @@ def register(sub):
 
     p = sub.add_parser("frequencies", help="natural frequencies (roots of det A), nutation mode, poles")
     p.add_argument("config")
-    p.add_argument("--max-frequency", type=float, default=None, metavar="W",
-                   help="upper end of the band, rad/s (default max(3 spin, 2 rigid nutation))")
+    p.add_argument("--max-frequency", type=positive_float, default=None, metavar="W",
+                   help="upper end of the band, rad/s (finite, > 0; default max(3 spin, 2 rigid nutation))")
     p.add_argument("--json", action="store_true")
     _add_method(p)
     p.set_defaults(func=_cmd_frequencies)
@@ -169,19 +192,23 @@ def register(sub):
     p = sub.add_parser("limit", help="critical values of a parameter and the stable intervals")
     p.add_argument("config")
     p.add_argument("--vary", required=True, metavar="PATH", help="parameter path, e.g. spin_rate")
-    p.add_argument("--range", required=True, nargs=2, type=float, metavar=("LO", "HI"))
-    p.add_argument("--points", type=int, default=41, help="scan points before refinement (default 41)")
+    p.add_argument("--range", required=True, nargs=2, type=finite_float, metavar=("LO", "HI"))
+    p.add_argument("--points", type=int_in(2, MAX_POINTS, "each point is a full solve"), default=41,
+                   help=f"scan points before refinement (default 41; 2 to {MAX_POINTS}, modal >= 3)")
     p.add_argument("--json", action="store_true")
     _add_method(p)
     p.set_defaults(func=_cmd_limit)
 
     p = sub.add_parser("campbell", help="natural frequencies versus spin rate (exact model), table and plot")
     p.add_argument("config")
-    p.add_argument("--range", required=True, nargs=2, type=float, metavar=("LO", "HI"), help="spin rates, rad/s")
-    p.add_argument("--points", type=int, default=50, help="spin rates (default 50)")
-    p.add_argument("--max-frequency", type=float, default=None, metavar="W",
+    p.add_argument("--range", required=True, nargs=2, type=finite_float, metavar=("LO", "HI"),
+                   help="spin rates, rad/s")
+    p.add_argument("--points", type=int_in(2, MAX_POINTS, "each point is a full solve"), default=50,
+                   help=f"spin rates (default 50; 2 to {MAX_POINTS})")
+    p.add_argument("--max-frequency", type=positive_float, default=None, metavar="W",
                    help="band, rad/s (default: that of the highest spin rate)")
-    p.add_argument("--plot", metavar="PNG", help="save the Campbell diagram (coloured by growth rate)")
+    p.add_argument("--plot", metavar="PNG", help="save the Campbell diagram (coloured by growth rate; "
+                   "png, pdf, svg, ...; a missing folder is created)")
     p.add_argument("--json", action="store_true")
     p.set_defaults(func=_cmd_campbell)
 

@@ -13,11 +13,12 @@ from __future__ import annotations
 
 import math
 
-from ..cli import print_json, table
+from ..cli import finite_float, int_in, print_json, table
 from ..config import load_system
 from ..errors import ConfigError
+from ..outputs import check_output_file, make_output_parent
 from .model import ModalModel
-from .truncation import DEFAULT_SAMPLES, QUANTITIES, convergence, critical_values
+from .truncation import DEFAULT_SAMPLES, QUANTITIES, convergence, critical_values, parse_modes
 
 
 def modal_stability_json(system, modes: int, basis: str = "cantilever") -> dict:
@@ -69,6 +70,9 @@ def modal_limit_json(system, path: str, lo: float, hi: float, modes: int,
 
 
 def _cmd_convergence(args) -> int:
+    if args.plot:
+        check_output_file(args.plot, "--plot")
+    modes = parse_modes(args.modes)
     system = load_system(args.config)
     bases = ("cantilever", "rotating") if args.basis == "both" else (args.basis,)
     if args.quantity != "critical" and (args.range is not None or args.vary is not None):
@@ -82,11 +86,11 @@ def _cmd_convergence(args) -> int:
         lo, hi = args.range
         if not (math.isfinite(lo) and math.isfinite(hi) and lo < hi):
             raise ConfigError("--range", f"needs finite LO < HI, got {lo:g} {hi:g}")
-    res = convergence(system, args.quantity, args.modes, bases, path=path, lo=lo, hi=hi,
+    res = convergence(system, args.quantity, modes, bases, path=path, lo=lo, hi=hi,
                       samples=args.samples)
     if args.plot:
         fig = res.plot()
-        fig.savefig(args.plot, dpi=130)
+        fig.savefig(make_output_parent(args.plot), dpi=130)
     if args.json:
         print_json({"config": str(args.config), **res.to_dict()})
         return 0
@@ -122,9 +126,9 @@ def register(sub):
                    help="assumed-mode basis (default both)")
     p.add_argument("--vary", metavar="PATH", default=None,
                    help="critical only: parameter path (default spin_rate)")
-    p.add_argument("--range", nargs=2, type=float, metavar=("LO", "HI"), default=None,
+    p.add_argument("--range", nargs=2, type=finite_float, metavar=("LO", "HI"), default=None,
                    help="critical only: parameter range searched")
-    p.add_argument("--samples", type=int, default=DEFAULT_SAMPLES,
+    p.add_argument("--samples", type=int_in(3, 10000, "each sample is a full solve"), default=DEFAULT_SAMPLES,
                    help=f"critical only: scan points of the range (default {DEFAULT_SAMPLES})")
     p.add_argument("--json", action="store_true", help="one JSON object")
     p.add_argument("--plot", metavar="FILE", default=None, help="write the log-log error plot (PNG)")

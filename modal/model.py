@@ -242,6 +242,14 @@ class ModalModel:
         self._assemble()
         self._ss = None
 
+    def __repr__(self) -> str:
+        s = self.system
+        kinds = [r.kind for r in s.rods]
+        rods = ", ".join(f"{kinds.count(k)} {k}" for k in ("radial", "axial") if k in kinds) or "no"
+        return (f"ModalModel({s.name or 'unnamed system'!s}: {self.modes} modes per rod and plane, "
+                f"{self.basis} basis, {rods} rods, {self.n} modal coordinates, spin {s.spin_rate:g} rad/s, "
+                f"{'fixed' if self.fixed else 'free'} translation)")
+
     # ------------------------------------------------------------------ assembly
     def _assemble(self):
         sysm, N = self.system, self.modes

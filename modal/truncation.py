@@ -29,7 +29,7 @@ import scipy.optimize
 from ..errors import ConfigError, NumericalError
 from ..paths import get_parameter, set_parameter
 from ..system import System
-from .model import ModalModel, _check_basis, _check_modes
+from .model import MAX_MODES, ModalModel, _check_basis, _check_modes
 from .shapes import BASES, cantilever_betas
 
 QUANTITIES = ("margin", "critical", "nutation")
@@ -401,12 +401,19 @@ def parse_modes(text) -> list:
         try:
             if ".." in t:
                 a, b = t.split("..")
-                out = list(range(int(a), int(b) + 1))
+                a, b = int(a), int(b)
+                ends = [a, b]
             else:
-                out = [int(v) for v in t.split(",") if v.strip()]
+                ends = out = [int(v) for v in t.split(",") if v.strip()]
         except ValueError:
             raise ConfigError("--modes", f"expected 'A..B', a comma list or one integer, got {text!r}") \
                 from None
+        bad = [m for m in ends if not 1 <= m <= MAX_MODES]
+        if bad:
+            raise ConfigError("--modes", f"mode counts must be between 1 and {MAX_MODES}, got {bad[0]} "
+                              f"in {text!r}")
+        if ".." in t:
+            out = list(range(a, b + 1))
         out = [_check_modes(m) for m in out]
     if not out:
         raise ConfigError("--modes", f"no mode counts in {text!r}")
