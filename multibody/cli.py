@@ -20,9 +20,9 @@ from __future__ import annotations
 import sys
 import time
 
-from ..cli import print_json
+from ..cli import fmt_signed, int_in, positive_float, print_json
 from ..config import load_system
-from ..errors import ConfigError
+from ..outputs import check_output_file, make_output_parent
 
 
 class ProgressBar:
@@ -59,39 +59,27 @@ class ProgressBar:
             self.stream.flush()
 
 
-def _positive(name):
-    def parse(text):
-        try:
-            value = float(text)
-        except ValueError:
-            raise ConfigError(name, f"must be a number, got {text!r}") from None
-        if not value > 0:
-            raise ConfigError(name, f"must be > 0, got {text}")
-        return value
-    return parse
-
-
 def _cmd_simulate(args) -> int:
     from . import simulate
 
+    if args.plot:
+        check_output_file(args.plot, "--plot")
     system = load_system(args.config)
-    if args.elements is not None and args.elements < 1:
-        raise ConfigError("--elements", f"must be >= 1, got {args.elements}")
-    duration = _positive("--duration")(args.duration) if args.duration is not None else None
-    step = _positive("--step")(args.step) if args.step is not None else None
-    perturbation = _positive("--perturbation")(args.perturbation)
+    duration, step, perturbation = args.duration, args.step, args.perturbation
     bar = None
     if not args.json and sys.stderr.isatty():
         bar = ProgressBar(f"{args.config}")
     try:
         result = simulate(system, duration=duration, elements=args.elements, step=step,
-                          perturbation=perturbation, progress=bar)
+                          perturbation=perturbation, progress=bar, companion=not args.no_companion)
     finally:
         if bar is not None:
             bar.close()
+    for note in result.notes:
+        print(f"spinstab simulate: {note}", file=sys.stderr)
     if args.plot:
         fig = result.plot()
-        fig.savefig(args.plot, dpi=120)
+        fig.savefig(make_output_parent(args.plot), dpi=120)
     if args.json:
         out = result.to_dict()
         out["nutation"]["direction"] = result.nutation.direction
@@ -102,9 +90,17 @@ def _cmd_simulate(args) -> int:
     print(f"  {result.elements} elements per rod, step {result.step:.6g} s, {result.duration:.6g} s "
           f"simulated in {result.wall_time:.3g} s wall"
           + (f" (stopped early: {result.stopped})" if result.stopped else ""))
-    print(f"  nutation frequency {nf.frequency:.8g} +/- {nf.frequency_uncertainty:.2g} rad/s "
+    print(f"  nutation frequency {nf.frequency:.8g} +/- {result.frequency_uncertainty:.2g} rad/s "
           f"(body frame, {nf.direction})")
-    print(f"  growth rate        {nf.growth_rate:.6g} +/- {nf.growth_rate_uncertainty:.2g} 1/s")
+    print(f"  growth rate        {fmt_signed(nf.growth_rate, '.6g')} +/- {result.growth_rate_uncertainty:.2g} 1/s")
+    if result.companion:
+        c = result.companion
+        df, dg = result.discretisation_error
+        print(f"  uncertainty: fit {nf.frequency_uncertainty:.2g} rad/s + discretisation {df:.2g} rad/s "
+              f"(companion run: {c['elements']} elements, step {c['step']:.4g} s, frequency "
+              f"{c['frequency']:.8g} rad/s)")
+    else:
+        print("  uncertainty: the fit's only (no companion run: the discretisation error is not included)")
     verdict = {True: "STABLE (nutation decays)", False: "UNSTABLE (grows)", None: "UNDECIDED"}[result.stable]
     print(f"  verdict: {verdict}: {nf.message}")
     if args.plot:
@@ -120,13 +116,19 @@ def register(subparsers) -> None:
                     "tip masses, rotors), started in steady spin with a small transverse kick, and "
                     "fit the nutation frequency and growth rate from the hub's body-frame rates.")
     p.add_argument("config", help="TOML system description")
-    p.add_argument("--duration", type=str, default=None,
-                   help="simulated time in s (default: 12 rigid-body nutation periods)")
-    p.add_argument("--elements", type=int, default=None, help="cable elements per rod (default ceil(0.5/sqrt(eps)) + 2, 4..32, root-graded mesh)")
-    p.add_argument("--step", type=str, default=None,
+    p.add_argument("--duration", type=positive_float, default=None,
+                   help="simulated time in s (default: 12 nutation periods of the exact model, fewer when "
+                        "its growth rate decides the verdict sooner, capped at 2e6 element-steps; at most "
+                        "5e6 steps)")
+    p.add_argument("--elements", type=int_in(1, 256), default=None,
+                   help="cable elements per rod (default ceil(0.5/sqrt(eps)) + 2, 4..32, root-graded mesh)")
+    p.add_argument("--step", type=positive_float, default=None,
                    help="time step in s (default: 140 steps per period of the fastest relevant motion)")
-    p.add_argument("--perturbation", type=str, default="0.01",
+    p.add_argument("--perturbation", type=positive_float, default=0.01,
                    help="initial transverse rate as a fraction of the spin rate (default 0.01)")
+    p.add_argument("--no-companion", action="store_true",
+                   help="skip the companion run (half the elements, twice the step, about a quarter of "
+                        "the cost) whose difference is added to the quoted uncertainties")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", default=None, help="write a plot of the body rates (png, pdf, svg)")
     p.set_defaults(func=_cmd_simulate)

@@ -22,7 +22,7 @@ import numpy as np
 
 from ..errors import ConfigError, NumericalError
 from ..system import RADIAL, System
-from .fit import NutationFit, fit_nutation
+from .fit import SIGNIFICANCE, NutationFit, fit_nutation
 from .model import DEFAULT_AXIAL_STRAIN, DEFAULT_ELEMENTS, MultibodyModel, build_model
 
 #: Generalised-alpha spectral radius at infinite frequency (DESIGN.md).
@@ -34,8 +34,23 @@ NEWTON_TOLERANCE = 1e-10
 #: Steps per period of the fastest motion the step must resolve (DESIGN.md).
 STEPS_PER_PERIOD = 140
 
-#: Default record length in nutation periods (rigid-body estimate).
+#: Default record length in nutation periods of the exact model's nutation.
 DEFAULT_PERIODS = 12
+
+#: Fewest nutation periods of the default record when the exact growth rate
+#: decides the verdict sooner (two e-folding times).
+MIN_PERIODS = 4
+
+#: Cap of the default record, in element-steps (cable elements of all rods
+#: times steps; about 0.45 ms each, DESIGN.md "Cost": 2e6 is some 15 min).
+DEFAULT_WORK = 2.0e6
+
+#: Largest number of time steps of any run (an explicit --duration too).
+MAX_STEPS = 5_000_000
+
+#: Companion run of the discretisation estimate: elements divided and step
+#: multiplied by this factor.
+COMPANION_FACTOR = 2
 
 #: The simulation stops when the transverse rate exceeds this fraction of the
 #: spin rate (nutation cone of about 6 degrees: beyond it the motion is no
@@ -137,14 +152,84 @@ def default_step(system: System) -> float:
     return 2 * math.pi / (STEPS_PER_PERIOD * max(rates))
 
 
-def default_duration(system: System) -> float:
-    """Default record length, s: ``DEFAULT_PERIODS`` rigid nutation periods
-    (or, if the rigid craft diverges or barely nutates, as many spin periods)."""
+def exact_nutation(system: System):
+    """The exact (impedance) model's nutation ``(frequency rad/s, growth rate 1/s)``, or None.
+
+    None when the exact model cannot give it (numerical trouble); the
+    defaults then fall back on the rigid-body estimate.
+    """
+    try:
+        from ..impedance import natural_frequencies
+
+        n = natural_frequencies(system).nutation
+    except (NumericalError, ArithmeticError, ValueError):
+        return None
+    f, g = float(n.frequency), float(n.growth_rate)
+    if not (math.isfinite(f) and math.isfinite(g)):
+        return None
+    return f, g
+
+
+def default_record(system: System, elements: int | None = None, step: float | None = None):
+    """Default record length and why, ``(duration s, note)``.
+
+    ``DEFAULT_PERIODS`` periods of the exact model's nutation
+    (:func:`exact_nutation`; the flexible craft's, which can be several times
+    longer than the rigid body's: SciSpin-1 432 s against 140 s), shortened
+    to two e-folding times of its growth rate when that decides the verdict
+    sooner (at least ``MIN_PERIODS`` periods), and capped at ``DEFAULT_WORK``
+    element-steps (the note then says so and how long a full record would
+    be). Without the exact nutation, or for a nutation slower than 2 % of the
+    spin: the rigid-body period, or the spin period.
+    """
     W = system.spin_rate
-    nut = rigid_nutation_frequency(system)
-    if not math.isfinite(nut) or abs(nut) < 0.02 * W:
-        nut = W
-    return DEFAULT_PERIODS * 2 * math.pi / abs(nut)
+    elements = default_elements(system) if elements is None else elements
+    step = default_step(system) if step is None else step
+    exact = exact_nutation(system)
+    source = "exact-model"
+    if exact is not None and exact[0] >= 0.02 * W:
+        nut, g = exact
+    else:
+        nut, g, source = rigid_nutation_frequency(system), 0.0, "rigid-body"
+        if not math.isfinite(nut) or abs(nut) < 0.02 * W:
+            nut, source = W, "spin"
+    period = 2 * math.pi / abs(nut)
+    periods = DEFAULT_PERIODS
+    if g != 0:
+        periods = min(DEFAULT_PERIODS, max(MIN_PERIODS, 2.0 / abs(g) / period))
+    duration = periods * period
+    work = max(1, elements * len(system.rods))
+    cap = DEFAULT_WORK / work * step
+    note = f"{periods:.3g} {source} nutation periods of {period:.4g} s"
+    if duration > cap:
+        note = (f"capped at {cap:.4g} s ({DEFAULT_WORK:.0e} element-steps, {cap / period:.2g} of the "
+                f"{period:.4g} s {source} nutation periods; {duration:.4g} s would take about "
+                f"{duration / cap:.2g} times longer): give --duration for a longer record")
+        duration = cap
+    return duration, note
+
+
+def default_duration(system: System) -> float:
+    """Default record length, s (:func:`default_record`)."""
+    return default_record(system)[0]
+
+
+def mesh_warning(system: System, elements: int) -> str:
+    """A warning when ``elements`` is coarser than the rods need, else "".
+
+    Warns below ``ceil(0.5 / sqrt(eps))`` elements (capped at 32) for the
+    most flexible rod: about one element across its root boundary layer of
+    width ``sqrt(eps) l`` (:func:`default_elements` adds a margin of 2;
+    DESIGN.md "Element count"). SciSpin-1's wire booms (eps = 2.5e-4) need 32.
+    """
+    if not system.rods:
+        return ""
+    fr = min(system.rod_frames, key=lambda f: f.epsilon)
+    need = min(32, math.ceil(0.5 / math.sqrt(fr.epsilon)) + 2)
+    if elements >= min(need, math.ceil(0.5 / math.sqrt(fr.epsilon))):
+        return ""  # (the + 2 of the default is a margin: warn only below the layer's own count)
+    return (f"warning: {elements} elements per rod are fewer than rod {fr.index} needs (eps = "
+            f"{fr.epsilon:.3g}: about {need}); the discretisation error can reach percents")
 
 
 # ---------------------------------------------------------------------------
@@ -409,6 +494,34 @@ class SimulationResult:
     newton_iterations: float = 0.0
     settings: dict = field(default_factory=dict)
     system_name: str = ""
+    notes: list = field(default_factory=list)
+    companion: dict | None = None
+
+    @property
+    def discretisation_error(self) -> tuple:
+        """Estimated discretisation error ``(frequency rad/s, growth rate 1/s)``.
+
+        ``|value - companion value|`` of the companion run with fewer
+        elements and a larger step (``simulate(..., companion=True)``); NaN
+        without a companion run.
+        """
+        if not self.companion:
+            return float("nan"), float("nan")
+        return (abs(self.nutation.frequency - self.companion["frequency"]),
+                abs(self.nutation.growth_rate - self.companion["growth_rate"]))
+
+    @property
+    def frequency_uncertainty(self) -> float:
+        """Quoted frequency uncertainty, rad/s: the fit's plus the discretisation
+        estimate (the fit's alone without a companion run)."""
+        d = self.discretisation_error[0]
+        return self.nutation.frequency_uncertainty + (d if math.isfinite(d) else 0.0)
+
+    @property
+    def growth_rate_uncertainty(self) -> float:
+        """Quoted growth-rate uncertainty, 1/s (as :attr:`frequency_uncertainty`)."""
+        d = self.discretisation_error[1]
+        return self.nutation.growth_rate_uncertainty + (d if math.isfinite(d) else 0.0)
 
     @property
     def frequency(self) -> float:
@@ -429,8 +542,12 @@ class SimulationResult:
         out = {
             "method": "multibody",
             "nutation": {"frequency": nf.frequency, "growth_rate": nf.growth_rate,
-                         "frequency_uncertainty": nf.frequency_uncertainty,
-                         "growth_rate_uncertainty": nf.growth_rate_uncertainty},
+                         "frequency_uncertainty": self.frequency_uncertainty,
+                         "growth_rate_uncertainty": self.growth_rate_uncertainty,
+                         "fit_frequency_uncertainty": nf.frequency_uncertainty,
+                         "fit_growth_rate_uncertainty": nf.growth_rate_uncertainty,
+                         "discretisation_error": [None if not math.isfinite(v) else v
+                                                  for v in self.discretisation_error]},
             "stable": self.stable,
             "elements": self.elements,
             "step": self.step,
@@ -445,6 +562,8 @@ class SimulationResult:
             "newton_iterations": self.newton_iterations,
             "fit": nf.to_dict(),
             "settings": dict(self.settings),
+            "notes": list(self.notes),
+            "companion": dict(self.companion) if self.companion else None,
         }
         if series:
             out["time"] = self.time
@@ -484,7 +603,8 @@ def simulate(system: System, duration: float | None = None, elements: int | None
              step: float | None = None, perturbation: float = 0.01, progress=None, *,
              axial_strain: float = DEFAULT_AXIAL_STRAIN, spectral_radius: float = SPECTRAL_RADIUS,
              newton_tolerance: float = NEWTON_TOLERANCE,
-             amplitude_limit: float = AMPLITUDE_LIMIT, grading: float | None = None) -> SimulationResult:
+             amplitude_limit: float = AMPLITUDE_LIMIT, grading: float | None = None,
+             companion: bool = False) -> SimulationResult:
     """Simulate the nonlinear flexible craft in exudyn and fit its nutation.
 
     The craft starts in steady spin about body axis 3 (rods pre-stretched to
@@ -513,6 +633,14 @@ def simulate(system: System, duration: float | None = None, elements: int | None
     grading : float or None
         Mesh grading exponent (1 uniform, up to 4); None: from each rod's eps
         (:func:`~spinstab.multibody.model.default_grading`).
+    companion : bool
+        Also run a companion simulation with ``COMPANION_FACTOR`` times fewer
+        elements and a ``COMPANION_FACTOR`` times larger step (about a
+        quarter of the cost) and add the difference of the two results to
+        the quoted uncertainties (:attr:`SimulationResult.frequency_uncertainty`):
+        the error of the coarser run bounds that of the finer one when the
+        error falls with refinement. The ``duration`` default is
+        :func:`default_record` (exact-model nutation periods, capped).
 
     Returns
     -------
@@ -531,17 +659,29 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         elements = default_elements(system)
     if step is None:
         step = default_step(system)
-    if duration is None:
-        duration = default_duration(system)
+    notes = []
     for key, value in (("duration", duration), ("step", step), ("perturbation", perturbation)):
+        if value is None and key == "duration":
+            continue
         if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value) or value <= 0:
             raise ConfigError(key, f"must be a positive number, got {value!r}")
+    if duration is None:
+        duration, note = default_record(system, elements, step)
+        notes.append(f"default record: {note}")
+    if duration / step > MAX_STEPS:
+        raise ConfigError("duration", f"{duration:g} s at the step {step:g} s is {duration / step:.3g} steps; "
+                          f"at most {MAX_STEPS:.0e} (give a shorter --duration or a larger --step)")
     if step > duration / 50:
         raise ConfigError("step", f"{step:g} s leaves fewer than 50 steps in the duration {duration:g} s")
     if perturbation > 0.2:
         raise ConfigError("perturbation", f"{perturbation:g} is not a small perturbation (at most 0.2 of the spin)")
+    warn = mesh_warning(system, elements)
+    if warn:
+        notes.append(warn)
+    share = 1.0 / (1.0 + 1.0 / COMPANION_FACTOR ** 2) if companion else 1.0
+    main_progress = (lambda f: progress(share * f)) if (progress and companion) else progress
     model = build_model(system, elements, perturbation, axial_strain=axial_strain, grading=grading)
-    run = integrate(model, duration, step, progress=progress, amplitude_limit=amplitude_limit,
+    run = integrate(model, duration, step, progress=main_progress, amplitude_limit=amplitude_limit,
                     spectral_radius=spectral_radius, newton_tolerance=newton_tolerance)
     settings = {"spin_rate": system.spin_rate, "spectral_radius": spectral_radius, "newton_tolerance": newton_tolerance,
                 "axial_strain": axial_strain, "amplitude_limit": amplitude_limit,
@@ -558,12 +698,40 @@ def simulate(system: System, duration: float | None = None, elements: int | None
     if run.stopped and nut.stable is not False:
         # the amplitude limit was hit: the record ends in growth whatever the fit says
         nut.message += f"; {run.stopped}"
+    partner = None
+    if companion:
+        c_elements = max(1, elements // COMPANION_FACTOR)
+        c_step = min(COMPANION_FACTOR * step, duration / 50)
+        try:
+            coarse = simulate(system, duration=duration, elements=c_elements, step=c_step,
+                              perturbation=perturbation, axial_strain=axial_strain,
+                              spectral_radius=spectral_radius, newton_tolerance=newton_tolerance,
+                              amplitude_limit=amplitude_limit, grading=grading,
+                              progress=(lambda f: progress(share + (1 - share) * f)) if progress else None)
+        except NumericalError as err:
+            raise NumericalError(f"the companion run of the discretisation estimate ({c_elements} elements, "
+                                 f"step {c_step:.4g} s) failed: {err}; try more elements (the companion has "
+                                 "half as many), or run without the companion (--no-companion)") from err
+        partner = {"elements": c_elements, "step": float(c_step), "frequency": coarse.nutation.frequency,
+                   "growth_rate": coarse.nutation.growth_rate, "wall_time": coarse.wall_time}
+        dg = abs(nut.growth_rate - coarse.nutation.growth_rate)
+        u_g = nut.growth_rate_uncertainty + dg
+        if nut.stable is not None and abs(nut.growth_rate) <= SIGNIFICANCE * u_g:
+            verdict_stable = None
+            notes.append(f"verdict undecided: the growth rate {nut.growth_rate:.3g} 1/s is within "
+                         f"{SIGNIFICANCE:g} x its uncertainty {u_g:.2g} 1/s once the discretisation "
+                         f"estimate ({dg:.2g} 1/s between {elements} and {c_elements} elements) is "
+                         "included; refine the mesh (--elements) or the step")
+        else:
+            verdict_stable = nut.stable
+    else:
+        verdict_stable = nut.stable
     return SimulationResult(
-        nutation=nut, stable=nut.stable, time=run.time, rates=run.rates, elements=elements,
+        nutation=nut, stable=verdict_stable, time=run.time, rates=run.rates, elements=elements,
         step=float(step), duration=float(run.time[-1] - run.time[0]), requested_duration=float(duration),
         perturbation=float(perturbation), wall_time=_time.perf_counter() - wall0, stopped=run.stopped,
         momentum_drift=run.momentum_drift, newton_iterations=run.newton_iterations,
-        settings=settings, system_name=system.name)
+        settings=settings, system_name=system.name, notes=notes, companion=partner)
 
 
 # ---------------------------------------------------------------------------
