@@ -22,6 +22,7 @@ import time
 
 from ..cli import fmt_signed, int_in, positive_float, print_json
 from ..config import load_system
+from ..errors import ConfigError
 from ..outputs import check_output_file, make_output_parent
 
 
@@ -72,6 +73,10 @@ def _cmd_simulate(args) -> int:
     try:
         result = simulate(system, duration=duration, elements=args.elements, step=step,
                           perturbation=perturbation, progress=bar, companion=not args.no_companion)
+    except ConfigError as err:  # a key of the file (e.g. rotors[0].inertia): name the file
+        if err.source is None and err.key.startswith(("rods", "rotors", "body")):
+            raise err.with_source(str(args.config)) from None
+        raise
     finally:
         if bar is not None:
             bar.close()

@@ -365,8 +365,9 @@ def _rotor_split(system: System):
     """Mass and inertia of each rotor carved out of the central body.
 
     Returns a list of (mass, (Jt, Jt, Ja)) and the remaining hub mass and
-    principal inertia. Each rotor is a thin disc (Jt = Ja / 2) at the body's
-    centre of mass; together the rotors take ``ROTOR_INERTIA_FRACTION`` of the
+    principal inertia. A rotor with ``inertia`` set (``rotors[i].inertia``)
+    has those moments; the others are thin discs (Jt = Ja / 2) at the body's
+    centre of mass that together take ``ROTOR_INERTIA_FRACTION`` of the
     largest axial inertia that leaves the hub a physical rigid body
     (positive moments obeying the triangle inequality).
     """
@@ -385,8 +386,16 @@ def _rotor_split(system: System):
     n = len(system.rotors)
     ja = ROTOR_INERTIA_FRACTION * room / n
     mass = ROTOR_MASS_FRACTION * body.mass / n
-    parts = [(mass, (0.5 * ja, 0.5 * ja, ja)) for _ in system.rotors]
-    hub_inertia = np.array([i1 - n * 0.5 * ja, i2 - n * 0.5 * ja, i3 - n * ja])
+    parts = [(mass, tuple(r.inertia) if r.inertia is not None else (0.5 * ja, 0.5 * ja, ja))
+             for r in system.rotors]
+    hub_inertia = np.array([i1, i2, i3], dtype=float) - np.sum([p[1] for p in parts], axis=0)
+    given = [i for i, r in enumerate(system.rotors) if r.inertia is not None]
+    h1, h2, h3 = hub_inertia
+    if given and not (min(hub_inertia) > 0 and h1 + h2 >= h3 and h2 + h3 >= h1 and h1 + h3 >= h2):
+        raise ConfigError(f"rotors[{given[0]}].inertia",
+                          f"the rotors' inertias do not fit inside body.inertia = {list(body.inertia)}: the "
+                          f"hub would keep [{h1:g}, {h2:g}, {h3:g}] kg m^2, not a rigid body's moments "
+                          "(positive, triangle inequality); the rotors' inertia is part of the body's")
     return parts, body.mass - n * mass, hub_inertia
 
 

@@ -179,15 +179,16 @@ def default_record(system: System, elements: int | None = None, step: float | No
     to two e-folding times of its growth rate when that decides the verdict
     sooner (at least ``MIN_PERIODS`` periods), and capped at ``DEFAULT_WORK``
     element-steps (the note then says so and how long a full record would
-    be). Without the exact nutation, or for a nutation slower than 2 % of the
-    spin: the rigid-body period, or the spin period.
+    be). Without the exact nutation (or a non-oscillating one): the
+    rigid-body period, or the spin period when that is slower than 2 % of
+    the spin.
     """
     W = system.spin_rate
     elements = default_elements(system) if elements is None else elements
     step = default_step(system) if step is None else step
     exact = exact_nutation(system)
     source = "exact-model"
-    if exact is not None and exact[0] >= 0.02 * W:
+    if exact is not None and exact[0] > 1e-6 * W:
         nut, g = exact
     else:
         nut, g, source = rigid_nutation_frequency(system), 0.0, "rigid-body"

@@ -12,6 +12,8 @@ The schema (SI units, angles in degrees)::
 
     [[rotors]]                           # optional, repeatable
     momentum = 60.0                      # N m s, relative spin momentum along +3
+    inertia = [10.0, 10.0, 20.0]         # kg m^2, optional: [Jt, Jt, Ja] of the rotor (multibody only;
+                                         # part of body.inertia; default: a disc of half the spare I3)
 
     [[rods]]                             # optional, repeatable
     kind = "radial"                      # "radial" or "axial"
@@ -42,7 +44,8 @@ from .system import AXIAL, RADIAL, Body, Rod, Rotor, System
 TOP_KEYS = ("name", "spin_rate", "translation", "body", "rotors", "rods")
 REQUIRED_TOP = ("spin_rate", "body")
 BODY_KEYS = ("mass", "inertia")
-ROTOR_KEYS = ("momentum",)
+ROTOR_KEYS = ("momentum", "inertia")
+ROTOR_REQUIRED = ("momentum",)
 ROD_KEYS = ("kind", "length", "mass_per_length", "bending_stiffness", "root", "direction",
             "azimuth_deg", "height", "tip_mass", "damping")
 ROD_REQUIRED = ("kind", "length", "mass_per_length", "bending_stiffness", "root")
@@ -100,7 +103,7 @@ def system_from_dict(data: dict, source: str | None = None) -> System:
         rotors = []
         for i, item in enumerate(_array_of_tables(data, "rotors")):
             prefix = f"rotors[{i}]."
-            _check_keys(item, ROTOR_KEYS, ROTOR_KEYS, prefix)
+            _check_keys(item, ROTOR_KEYS, ROTOR_REQUIRED, prefix)
             try:
                 rotors.append(Rotor(**item))
             except ConfigError as err:
@@ -178,6 +181,8 @@ def system_to_toml(system: System) -> str:
               f"inertia = {_toml_value(system.body.inertia)}"]
     for rotor in system.rotors:
         lines += ["", "[[rotors]]", f"momentum = {_toml_value(rotor.momentum)}"]
+        if rotor.inertia is not None:
+            lines.append(f"inertia = {_toml_value(rotor.inertia)}")
     for rod in system.rods:
         lines += ["", "[[rods]]"]
         keys = [k for k in ROD_KEYS if not (k in (RADIAL_ONLY if rod.kind == AXIAL else AXIAL_ONLY))]

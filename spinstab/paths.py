@@ -7,7 +7,14 @@ Syntax (shared by every command that varies a parameter)::
     body.inertia[2]
     rods[0].bending_stiffness
     rods[*].bending_stiffness      # the same value on every rod
+    rods[radial].bending_stiffness # ... on every radial rod
+    rods[axial].tip_mass           # ... on every axial rod
     rotors[0].momentum
+
+``rods[*].azimuth_deg`` and ``rods[*].height`` (radial-only keys) select the
+radial rods. On a craft whose rods differ in the value (radial and axial
+booms of different stiffness), ``rods[*]`` is refused with a pointer to
+``rods[radial]`` / ``rods[axial]``.
 
 :func:`get_parameter` reads the value (for ``[*]``: the common value, an error
 if the rods differ), :func:`set_parameter` returns a new, validated
@@ -24,7 +31,10 @@ import re
 from .errors import ConfigError
 from .system import Body, System
 
-_SEGMENT = re.compile(r"^(?P<name>[a-z_0-9]+)(\[(?P<index>\*|\d+)\])?$")
+_SEGMENT = re.compile(r"^(?P<name>[a-z_0-9]+)(\[(?P<index>\*|\d+|radial|axial)\])?$")
+#: Selectors of a group of rods.
+_SELECTORS = ("*", "radial", "axial")
+_RADIAL_ONLY = ("azimuth_deg", "height")
 _NUMERIC = {
     "system": ("spin_rate",),
     "body": ("mass", "inertia"),
@@ -46,8 +56,8 @@ def _suggest(name, valid):
 def parse_path(path: str):
     """Split a parameter path into ``(group, index, field, component)``.
 
-    ``group`` is "system", "body", "rods" or "rotors"; ``index`` an int, "*"
-    or None; ``component`` the index into a vector field (body.inertia) or
+    ``group`` is "system", "body", "rods" or "rotors"; ``index`` an int, "*",
+    "radial", "axial" (rods only) or None; ``component`` the index into a vector field (body.inertia) or
     None.
     """
     if type(path) is str:  # (a str subclass might hash differently: parsed every time)
@@ -94,21 +104,28 @@ def _parse(path):
         return "body", None, fld, None
     if group in ("rods", "rotors"):
         if gidx is None:
-            _fail(path, f"needs an index, e.g. '{group}[0].{fld}' or '{group}[*].{fld}'")
+            _fail(path, f"needs an index, e.g. '{group}[0].{fld}' or '{group}[*].{fld}'"
+                  + (f" or '{group}[radial].{fld}'" if group == "rods" else ""))
         if fld not in _NUMERIC[group]:
             _fail(path, f"unknown {group[:-1]} field" + _suggest(fld, _NUMERIC[group]))
         if fidx is not None:
             _fail(path, f"'{fld}' takes no index")
-        return group, gidx if gidx == "*" else int(gidx), fld, None
+        if gidx in ("radial", "axial") and group != "rods":
+            _fail(path, f"'[{gidx}]' selects rods; rotors take an index or [*]")
+        if gidx == "axial" and fld in _RADIAL_ONLY:
+            _fail(path, f"'{fld}' applies only to radial rods")
+        return group, gidx if gidx in _SELECTORS else int(gidx), fld, None
     _fail(path, "unknown group" + _suggest(group, ["spin_rate", "body", "rods", "rotors"]))
 
 
-def _indices(system: System, path: str, group: str, index):
+def _indices(system: System, path: str, group: str, index, fld: str = ""):
     items = getattr(system, group)
-    if index == "*":
-        if not items:
-            _fail(path, f"the system has no {group}")
-        return list(range(len(items)))
+    if index in _SELECTORS:
+        kind = index if index != "*" else ("radial" if fld in _RADIAL_ONLY else None)
+        chosen = [i for i, item in enumerate(items) if kind is None or item.kind == kind]
+        if not chosen:
+            _fail(path, f"the system has no {group}" if kind is None else f"the system has no {kind} rods")
+        return chosen
     if index >= len(items):
         _fail(path, f"index {index} out of range: the system has {len(items)} {group}")
     return [index]
@@ -122,9 +139,14 @@ def get_parameter(system: System, path: str) -> float:
     if group == "body":
         value = getattr(system.body, fld)
         return float(value[comp] if comp is not None else value)
-    values = {float(getattr(getattr(system, group)[i], fld)) for i in _indices(system, path, group, index)}
+    chosen = _indices(system, path, group, index, fld)
+    values = {float(getattr(getattr(system, group)[i], fld)) for i in chosen}
     if len(values) > 1:
-        _fail(path, f"the {group} have different values {sorted(values)}")
+        hint = ""
+        if group == "rods" and index == "*" and len({system.rods[i].kind for i in chosen}) > 1:
+            hint = f"; select one kind: 'rods[radial].{fld}' or 'rods[axial].{fld}'"
+        _fail(path, f"the {group} have different values {sorted(values)}" + (hint or
+              f"; give one index, e.g. '{group}[{chosen[0]}].{fld}'"))
     return values.pop()
 
 
@@ -148,7 +170,7 @@ def set_parameter(system: System, path: str, value: float) -> System:
                 body = dataclasses.replace(system.body, **{fld: value})
             return dataclasses.replace(system, body=body)
         items = list(getattr(system, group))
-        for i in _indices(system, path, group, index):
+        for i in _indices(system, path, group, index, fld):
             items[i] = dataclasses.replace(items[i], **{fld: value})
         return dataclasses.replace(system, **{group: tuple(items)})
     except ConfigError as err:

@@ -101,12 +101,34 @@ class Rotor:
     momentum : float
         Angular momentum of its spin relative to the body, along +3, in
         N m s (Kulla's R). Its mass and inertia belong in the body's.
+    inertia : tuple of 3 floats or None
+        Principal moments ``[Jt, Jt, Ja]`` of the rotor about its own centre
+        (at the body's), kg m^2: only the multibody model, which carves the
+        rotor out of the body, uses them (None: it assumes a thin disc taking
+        half of the axial inertia the body can spare). Symmetric (the first
+        two equal), positive, ``Ja <= 2 Jt``; they must fit inside
+        ``body.inertia`` (checked by the multibody model).
     """
 
     momentum: float
+    inertia: tuple[float, float, float] | None = None
 
     def __post_init__(self):
         object.__setattr__(self, "momentum", _number("rotors[].momentum", self.momentum))
+        inertia = self.inertia
+        if inertia is None:
+            return
+        if isinstance(inertia, (str, bytes)) or not hasattr(inertia, "__len__") or len(inertia) != 3:
+            raise ConfigError("rotors[].inertia", f"must be a list of 3 numbers [Jt, Jt, Ja], got {inertia!r}")
+        inertia = tuple(_number(f"rotors[].inertia[{i}]", v, positive=True) for i, v in enumerate(inertia))
+        jt1, jt2, ja = inertia
+        if abs(jt1 - jt2) > 1e-12 * max(jt1, jt2):
+            raise ConfigError("rotors[].inertia", f"a rotor is symmetric about its axis: the first two moments "
+                              f"must be equal, got {jt1:g} and {jt2:g}")
+        if ja > 2 * jt1 * (1 + 1e-12):
+            raise ConfigError("rotors[].inertia", f"violates the triangle inequality Ja <= 2 Jt ({ja:g} > "
+                              f"2 x {jt1:g}): no rigid body has these moments")
+        object.__setattr__(self, "inertia", inertia)
 
 
 @dataclass(frozen=True)
@@ -279,6 +301,15 @@ class System:
                 if not isinstance(item, cls):
                     raise ConfigError(f"{attr}[{i}]", f"must be a {cls.__name__}, got {type(item).__name__}")
             object.__setattr__(self, attr, items)
+        given = [i for i, r in enumerate(self.rotors) if r.inertia is not None]
+        if given:  # the rotors are part of the body: their moments must leave it a rigid body
+            hub = np.array(self.body.inertia) - np.sum([self.rotors[i].inertia for i in given], axis=0)
+            h1, h2, h3 = hub
+            if not (min(hub) > 0 and h1 + h2 >= h3 and h2 + h3 >= h1 and h1 + h3 >= h2):
+                raise ConfigError(f"rotors[{given[0]}].inertia",
+                                  f"the rotors' inertias do not fit inside body.inertia = {list(self.body.inertia)} "
+                                  f"(which includes them): the rest would be [{h1:g}, {h2:g}, {h3:g}] kg m^2, "
+                                  "not a rigid body's moments (positive, triangle inequality)")
         self._check_equilibrium()
 
     # -- derived quantities -------------------------------------------------
