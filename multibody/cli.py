@@ -100,12 +100,12 @@ def _cmd_simulate(args) -> int:
     print(f"  growth rate        {fmt_signed(nf.growth_rate, '.6g')} +/- {result.growth_rate_uncertainty:.2g} 1/s")
     if result.companion:
         c = result.companion
-        df, dg = result.discretisation_error
-        print(f"  uncertainty: fit {nf.frequency_uncertainty:.2g} rad/s + discretisation {df:.2g} rad/s "
-              f"(companion run: {c['elements']} elements, step {c['step']:.4g} s, frequency "
-              f"{c['frequency']:.8g} rad/s)")
+        df, da = result.discretisation_error[0], result.amplitude_error[0]
+        print(f"  frequency uncertainty: fit {nf.frequency_uncertainty:.2g} + discretisation {df:.2g} + "
+              f"amplitude {da:.2g} rad/s (companion runs: {c['elements']} elements, step {c['step']:.4g} s, "
+              f"{c['frequency']:.8g} rad/s; at half the perturbation {c['half_amplitude_frequency']:.8g} rad/s)")
     else:
-        print("  uncertainty: the fit's only (no companion run: the discretisation error is not included)")
+        print("  uncertainty: the fit's only (--no-companion: discretisation and amplitude errors not included)")
     verdict = {True: "STABLE (nutation decays)", False: "UNSTABLE (grows)", None: "UNDECIDED"}[result.stable]
     print(f"  verdict: {verdict}: {nf.message}")
     if args.plot:
@@ -132,8 +132,9 @@ def register(subparsers) -> None:
     p.add_argument("--perturbation", type=positive_float, default=0.01,
                    help="initial transverse rate as a fraction of the spin rate (default 0.01)")
     p.add_argument("--no-companion", action="store_true",
-                   help="skip the companion run (half the elements, twice the step, about a quarter of "
-                        "the cost) whose difference is added to the quoted uncertainties")
+                   help="skip the two companion runs (half the elements, twice the step, at the "
+                        "perturbation and at half of it; together about half the cost) whose differences "
+                        "are added to the quoted uncertainties")
     p.add_argument("--json", action="store_true", help="print one JSON object")
     p.add_argument("--plot", metavar="FILE", default=None, help="write a plot of the body rates (png, pdf, svg)")
     p.set_defaults(func=_cmd_simulate)

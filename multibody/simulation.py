@@ -502,27 +502,44 @@ class SimulationResult:
     def discretisation_error(self) -> tuple:
         """Estimated discretisation error ``(frequency rad/s, growth rate 1/s)``.
 
-        ``|value - companion value|`` of the companion run with fewer
-        elements and a larger step (``simulate(..., companion=True)``); NaN
-        without a companion run.
+        ``|value - companion value|`` of the companion run with
+        ``COMPANION_FACTOR`` times fewer elements and a ``COMPANION_FACTOR``
+        times larger step (``simulate(..., companion=True)``); NaN without
+        companion runs.
         """
         if not self.companion:
             return float("nan"), float("nan")
-        return (abs(self.nutation.frequency - self.companion["frequency"]),
-                abs(self.nutation.growth_rate - self.companion["growth_rate"]))
+        c = self.companion
+        return (abs(self.nutation.frequency - c["frequency"]), abs(self.nutation.growth_rate - c["growth_rate"]))
+
+    @property
+    def amplitude_error(self) -> tuple:
+        """Estimated shift by the finite nutation amplitude ``(frequency rad/s, growth rate 1/s)``.
+
+        The exact model is linear; the simulated craft nutates at the
+        amplitude ``perturbation``. The shift grows as the amplitude squared
+        (rods' geometric nonlinearity), so ``4/3`` times the difference of two
+        companion runs at ``perturbation`` and ``perturbation / 2`` (both on
+        the companion's coarse mesh) estimates it. NaN without companion runs.
+        """
+        if not self.companion:
+            return float("nan"), float("nan")
+        c = self.companion
+        return (4.0 / 3.0 * abs(c["frequency"] - c["half_amplitude_frequency"]),
+                4.0 / 3.0 * abs(c["growth_rate"] - c["half_amplitude_growth_rate"]))
 
     @property
     def frequency_uncertainty(self) -> float:
         """Quoted frequency uncertainty, rad/s: the fit's plus the discretisation
-        estimate (the fit's alone without a companion run)."""
-        d = self.discretisation_error[0]
-        return self.nutation.frequency_uncertainty + (d if math.isfinite(d) else 0.0)
+        and amplitude estimates (the fit's alone without companion runs)."""
+        extra = self.discretisation_error[0] + self.amplitude_error[0]
+        return self.nutation.frequency_uncertainty + (extra if math.isfinite(extra) else 0.0)
 
     @property
     def growth_rate_uncertainty(self) -> float:
         """Quoted growth-rate uncertainty, 1/s (as :attr:`frequency_uncertainty`)."""
-        d = self.discretisation_error[1]
-        return self.nutation.growth_rate_uncertainty + (d if math.isfinite(d) else 0.0)
+        extra = self.discretisation_error[1] + self.amplitude_error[1]
+        return self.nutation.growth_rate_uncertainty + (extra if math.isfinite(extra) else 0.0)
 
     @property
     def frequency(self) -> float:
@@ -548,7 +565,9 @@ class SimulationResult:
                          "fit_frequency_uncertainty": nf.frequency_uncertainty,
                          "fit_growth_rate_uncertainty": nf.growth_rate_uncertainty,
                          "discretisation_error": [None if not math.isfinite(v) else v
-                                                  for v in self.discretisation_error]},
+                                                  for v in self.discretisation_error],
+                         "amplitude_error": [None if not math.isfinite(v) else v
+                                             for v in self.amplitude_error]},
             "stable": self.stable,
             "elements": self.elements,
             "step": self.step,
@@ -635,12 +654,15 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         Mesh grading exponent (1 uniform, up to 4); None: from each rod's eps
         (:func:`~spinstab.multibody.model.default_grading`).
     companion : bool
-        Also run a companion simulation with ``COMPANION_FACTOR`` times fewer
-        elements and a ``COMPANION_FACTOR`` times larger step (about a
-        quarter of the cost) and add the difference of the two results to
-        the quoted uncertainties (:attr:`SimulationResult.frequency_uncertainty`):
-        the error of the coarser run bounds that of the finer one when the
-        error falls with refinement. The ``duration`` default is
+        Also run two companion simulations with ``COMPANION_FACTOR`` times
+        fewer elements and a ``COMPANION_FACTOR`` times larger step (each
+        about a quarter of the cost), at ``perturbation`` and at half of it,
+        and add their estimates of the discretisation error and of the
+        finite-amplitude shift to the quoted uncertainties
+        (:attr:`SimulationResult.frequency_uncertainty`): the error of the
+        coarser run bounds that of the finer one when the error falls with
+        refinement. A verdict that these estimates make insignificant is
+        turned into "undecided" (``stable`` None, a note says why). The ``duration`` default is
         :func:`default_record` (exact-model nutation periods, capped).
 
     Returns
@@ -679,7 +701,7 @@ def simulate(system: System, duration: float | None = None, elements: int | None
     warn = mesh_warning(system, elements)
     if warn:
         notes.append(warn)
-    share = 1.0 / (1.0 + 1.0 / COMPANION_FACTOR ** 2) if companion else 1.0
+    share = 1.0 / (1.0 + 2.0 / COMPANION_FACTOR ** 2) if companion else 1.0
     main_progress = (lambda f: progress(share * f)) if (progress and companion) else progress
     model = build_model(system, elements, perturbation, axial_strain=axial_strain, grading=grading)
     run = integrate(model, duration, step, progress=main_progress, amplitude_limit=amplitude_limit,
@@ -700,33 +722,38 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         # the amplitude limit was hit: the record ends in growth whatever the fit says
         nut.message += f"; {run.stopped}"
     partner = None
+    verdict_stable = nut.stable
     if companion:
         c_elements = max(1, elements // COMPANION_FACTOR)
         c_step = min(COMPANION_FACTOR * step, duration / 50)
-        try:
-            coarse = simulate(system, duration=duration, elements=c_elements, step=c_step,
-                              perturbation=perturbation, axial_strain=axial_strain,
-                              spectral_radius=spectral_radius, newton_tolerance=newton_tolerance,
-                              amplitude_limit=amplitude_limit, grading=grading,
-                              progress=(lambda f: progress(share + (1 - share) * f)) if progress else None)
-        except NumericalError as err:
-            raise NumericalError(f"the companion run of the discretisation estimate ({c_elements} elements, "
-                                 f"step {c_step:.4g} s) failed: {err}; try more elements (the companion has "
-                                 "half as many), or run without the companion (--no-companion)") from err
-        partner = {"elements": c_elements, "step": float(c_step), "frequency": coarse.nutation.frequency,
-                   "growth_rate": coarse.nutation.growth_rate, "wall_time": coarse.wall_time}
-        dg = abs(nut.growth_rate - coarse.nutation.growth_rate)
+        coarse = []
+        for k, p in enumerate((perturbation, 0.5 * perturbation)):
+            lo = share + k * (1 - share) / 2
+            try:
+                coarse.append(simulate(
+                    system, duration=duration, elements=c_elements, step=c_step, perturbation=p,
+                    axial_strain=axial_strain, spectral_radius=spectral_radius,
+                    newton_tolerance=newton_tolerance, amplitude_limit=amplitude_limit, grading=grading,
+                    progress=(lambda f, lo=lo: progress(lo + (1 - share) / 2 * f)) if progress else None))
+            except NumericalError as err:
+                raise NumericalError(f"the companion run of the error estimate ({c_elements} elements, step "
+                                     f"{c_step:.4g} s, perturbation {p:g}) failed: {err}; try more elements "
+                                     "(the companion has half as many), or --no-companion (the quoted "
+                                     "uncertainty is then the fit's only)") from err
+        partner = {"elements": c_elements, "step": float(c_step),
+                   "frequency": coarse[0].nutation.frequency, "growth_rate": coarse[0].nutation.growth_rate,
+                   "half_amplitude_frequency": coarse[1].nutation.frequency,
+                   "half_amplitude_growth_rate": coarse[1].nutation.growth_rate,
+                   "wall_time": coarse[0].wall_time + coarse[1].wall_time}
+        dg = abs(nut.growth_rate - partner["growth_rate"]) + 4.0 / 3.0 * abs(
+            partner["growth_rate"] - partner["half_amplitude_growth_rate"])
         u_g = nut.growth_rate_uncertainty + dg
         if nut.stable is not None and abs(nut.growth_rate) <= SIGNIFICANCE * u_g:
             verdict_stable = None
             notes.append(f"verdict undecided: the growth rate {nut.growth_rate:.3g} 1/s is within "
-                         f"{SIGNIFICANCE:g} x its uncertainty {u_g:.2g} 1/s once the discretisation "
-                         f"estimate ({dg:.2g} 1/s between {elements} and {c_elements} elements) is "
-                         "included; refine the mesh (--elements) or the step")
-        else:
-            verdict_stable = nut.stable
-    else:
-        verdict_stable = nut.stable
+                         f"{SIGNIFICANCE:g} x its uncertainty {u_g:.2g} 1/s once the discretisation and "
+                         f"amplitude estimates ({dg:.2g} 1/s) are included; refine the mesh (--elements), "
+                         "the step (--step) or the perturbation")
     return SimulationResult(
         nutation=nut, stable=verdict_stable, time=run.time, rates=run.rates, elements=elements,
         step=float(step), duration=float(run.time[-1] - run.time[0]), requested_duration=float(duration),
