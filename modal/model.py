@@ -62,7 +62,7 @@ SE3 = skew(E3)
 def _cross(a, b) -> np.ndarray:
     """Cross product of two 3-vectors (np.cross is slow for single vectors)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-#: Maps (A(0)[0:2, 0:2]) to the margin matrix: K = P A0 / W (physics.md).
+#: Maps (A(0)[0:2, 0:2]) to the margin matrix: K = P A0 / W (modal/DERIVATION.md).
 _P = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
@@ -119,7 +119,7 @@ class StabilityResult:
     margin : float
         Smallest eigenvalue of the margin matrix, kg m^2.
     margin_matrix : ndarray, shape (2, 2)
-        K_N, kg m^2 (physics.md's K from the N-mode static condensation).
+        K_N, kg m^2 (the margin matrix K of modal/DERIVATION.md from the N-mode static condensation).
     supercritical_rods : list of int
         Rods whose own static stiffness in the rotating frame (clamped to a
         hub spinning about a fixed axis) is not positive definite.
@@ -467,7 +467,7 @@ class ModalModel:
 
     # ------------------------------------------------------------ zero frequency
     def margin_matrix(self) -> np.ndarray:
-        """Margin matrix K_N (physics.md's K), kg m^2, shape (2, 2).
+        """Margin matrix K_N (modal/DERIVATION.md), kg m^2, shape (2, 2).
 
         Static condensation (s = 0) of the modal coordinates and, with free
         translation, of c1, c2; Omega3 and c3 decouple at s = 0. With

@@ -4,7 +4,7 @@ Used by the tests of each model, the comparisons harness and the benchmarks.
 """
 
 #: Hodges & Rutkowski (1981) / Wright et al. (1982), six decimals as printed
-#: (physics.md): uniform rotating cantilever, zero hub radius; speed
+#: (as printed in both papers): uniform rotating cantilever, zero hub radius; speed
 #: lambda = W sqrt(mu l^4/EI) -> (flap 1, flap 2, flap 3, in-plane 1), in units of
 #: sqrt(EI/(mu l^4)).
 ROTATING_CANTILEVER_TABLE = {
