@@ -361,7 +361,8 @@ class ModalModel:
             cho = scipy.linalg.cho_factor(self.mass_matrix)
         except np.linalg.LinAlgError as exc:
             raise NumericalError(f"mass matrix of the {self.modes}-mode model not positive "
-                                 f"definite: {exc}") from exc
+                                 f"definite: {exc}; the assumed modes are nearly dependent at this "
+                                 "count: try fewer modes") from exc
         A = np.zeros((m + n, m + n))
         A[:m, :m] = -scipy.linalg.cho_solve(cho, self.velocity_matrix)
         A[:m, m:] = -scipy.linalg.cho_solve(cho, self.stiffness_matrix)
@@ -484,10 +485,12 @@ class ModalModel:
             try:
                 lu = scipy.linalg.lu_factor(Kq, check_finite=True)
             except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover
-                raise NumericalError(f"modal stiffness singular ({self.modes} modes): {exc}") from exc
+                raise NumericalError(f"modal stiffness singular ({self.modes} modes): {exc}; a rod at its "
+                                     "static stability limit: move the parameter slightly") from exc
             if np.any(np.abs(np.diag(lu[0])) < 1e3 * _U * np.abs(np.diag(Kq)).max()):
                 raise NumericalError(f"modal stiffness of the {self.modes}-mode model is singular "
-                                     "(a rod at its static stability limit): margin undefined")
+                                     "(a rod at its static stability limit): margin undefined; move the "
+                                     "parameter slightly off the limit")
             A0 = A0 - Kb[np.ix_(sel, range(self.n))] @ scipy.linalg.lu_solve(lu, Cb[h:][:, sel])
         if not self.fixed:
             A0 = A0[:2, :2] - A0[:2, 2:] @ np.linalg.solve(A0[2:, 2:], A0[2:, :2])

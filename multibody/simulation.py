@@ -421,18 +421,21 @@ def integrate(model: MultibodyModel, duration: float, step: float, *, progress=N
         solver = mbs.sys.get("dynamicSolver")
         t_fail = solver.it.currentTime if solver is not None else float("nan")
         raise NumericalError(f"exudyn's time integration failed at t = {t_fail:.6g} s (Newton did not "
-                             f"converge): {settings_text}") from err
+                             f"converge): {settings_text}; try a smaller --step (a stiff rod mode or a "
+                             "fast rotor needs it) or more --elements") from err
     finally:
         exu.config.printToConsole = printing
         mbs.SetPostStepUserFunction(0)
     wall = _time.perf_counter() - wall
     if state["error"]:
-        raise NumericalError(f"multibody simulation: {state['error']}: {settings_text}")
+        raise NumericalError(f"multibody simulation: {state['error']}: {settings_text}; try a smaller "
+                             "--step, or a smaller --perturbation if the motion left the small-angle regime")
     data = np.asarray(mbs.GetSensorStoredData(model.rate_sensor))
     solver = mbs.sys["dynamicSolver"]
     iterations = solver.it.newtonStepsCount / max(1, state["k"])
     if not np.all(np.isfinite(data)):
-        raise NumericalError(f"multibody simulation: non-finite hub angular velocity: {settings_text}")
+        raise NumericalError(f"multibody simulation: non-finite hub angular velocity: {settings_text}; try a "
+                             "smaller --step")
     return Integration(time=data[:, 0], rates=data[:, 1:4], stopped=state["stopped"],
                        momentum_drift=state["drift"], newton_iterations=float(iterations), wall_time=wall)
 
@@ -717,7 +720,8 @@ def simulate(system: System, duration: float | None = None, elements: int | None
         nut = fit_nutation(run.time, run.rates, skip=skip)
     except (ValueError, NumericalError) as err:
         raise NumericalError(f"no nutation could be fitted to the simulated record ({err}): elements="
-                             f"{elements}, step={step:g} s, duration={run.time[-1]:g} s") from err
+                             f"{elements}, step={step:g} s, duration={run.time[-1]:g} s; try a longer "
+                             "--duration (a few nutation periods at least)") from err
     if run.stopped and nut.stable is not False:
         # the amplitude limit was hit: the record ends in growth whatever the fit says
         nut.message += f"; {run.stopped}"
