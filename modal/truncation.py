@@ -357,11 +357,11 @@ class ConvergenceResult:
 
     def plot(self):
         """Log-log plot of the relative error versus N; returns a matplotlib Figure."""
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure  # no pyplot: no global figure left open
 
-        fig, ax = plt.subplots(figsize=(6, 4.2))
+        fig = Figure(figsize=(6, 4.2))
+        ax = fig.subplots()
+        drawn = 0
         for b, errs in self.errors.items():
             n = np.array([m for m, e in zip(self.modes, errs) if e is not None and e > 0])
             e = np.array([e for e in errs if e is not None and e > 0])
@@ -369,11 +369,16 @@ class ConvergenceResult:
                 rate = self.rates.get(b)
                 lab = f"{b} modes" + (f" (rate N^-{rate:.2f})" if rate else "")
                 ax.loglog(n, e, "o-", label=lab)
+                drawn += 1
+        if not drawn:
+            ax.text(0.5, 0.5, "no nonzero error to plot (the N-mode values equal the exact one)",
+                    ha="center", va="center", transform=ax.transAxes)
         ax.set_xlabel("modes per rod and plane N")
         ax.set_ylabel(f"relative error of the {self.quantity}")
         ax.set_title(f"{self.quantity}: N-mode model vs exact ({self.exact:.6g})")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
+        if drawn:
+            ax.legend()
         fig.tight_layout()
         return fig
 

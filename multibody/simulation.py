@@ -614,7 +614,7 @@ class SimulationResult:
         ax1.set_ylabel("transverse rate [rad/s]")
         ax1.legend(loc="upper right", fontsize=8)
         ax1.set_title(f"{self.system_name or 'multibody simulation'}: nutation {nf.frequency:.6g} rad/s "
-                      f"(+/- {nf.frequency_uncertainty:.2g}), {nf.verdict}")
+                      f"(+/- {self.frequency_uncertainty:.2g}), {nf.verdict}")
         W = float(self.settings.get("spin_rate", np.median(w[:, 2])))
         ax2.plot(t, w[:, 2] - W, lw=0.8, color="C2")
         ax2.set_ylabel(r"$\Omega_3 - W$ [rad/s]")
