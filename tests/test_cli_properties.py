@@ -28,8 +28,8 @@ from hypothesis import strategies as st
 
 from spinstab.cli import main
 
-DEFAULT_EXAMPLES = 30
-EXHAUSTIVE_EXAMPLES = 400
+DEFAULT_EXAMPLES = 60
+EXHAUSTIVE_EXAMPLES = 3000
 
 # -- configurations -----------------------------------------------------------
 
@@ -128,7 +128,7 @@ PLOT = st.sampled_from([None] * 4 + ["p.png", "sub/p.svg"] * 2 + ["p.xyz", "p", 
 def command_lines(draw):
     """(argv without the config, output paths relative to the work folder)."""
     cmd = draw(st.sampled_from(["check", "stability", "frequencies", "limit", "campbell", "convergence",
-                                "report-bad-out", "figures-bad-out"]))
+                                "report-bad-out", "figures-bad-out", "simulate-bad"]))
     outputs = []
     if cmd == "check":
         argv = ["check"] + (["--json"] if draw(st.booleans()) else [])
@@ -168,10 +168,16 @@ def command_lines(draw):
         out = draw(st.sampled_from(["afile", "afile/sub", "/proc/spinstab-x"]))
         argv = ["report", "--out", out, "--quick"]
         outputs.append(out)
+    elif cmd == "simulate-bad":  # only refusals: a simulation takes seconds to minutes
+        bad = draw(st.sampled_from([["--duration", "1e9", "--step", "0.01"], ["--duration", "inf"],
+                                    ["--duration", "-1"], ["--elements", "0"], ["--step", "nan"],
+                                    ["--perturbation", "0.5"], ["--plot", "r.xyz"], ["--plot", "afile/r.png"]]))
+        argv = ["simulate", *bad]
+        outputs += [a for a in bad if a.endswith(".png") or a.endswith(".xyz")]
     else:
         argv = ["figures", "--out", draw(st.sampled_from(["afile", "afile/sub", "/proc/spinstab-x"]))]
         outputs.append(argv[-1])
-    if draw(st.booleans()) and cmd not in ("check", "report-bad-out", "figures-bad-out"):
+    if draw(st.booleans()) and cmd not in ("check", "report-bad-out", "figures-bad-out", "simulate-bad"):
         argv.append("--json")
     return argv, outputs
 
@@ -219,6 +225,8 @@ def check_answer(config, argv_outputs):
     where = f"argv={argv}\nconfig={to_toml(config)!r}\nstderr={err[-2000:]}"
     assert code in (0, 2, 3), where
     assert "Traceback" not in err, where
+    if argv[0] == "simulate":
+        assert code == 2, where  # the generator draws only refusals of simulate
     if code == 0:
         if "--json" in argv:
             for line in out.splitlines():
