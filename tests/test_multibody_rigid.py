@@ -82,3 +82,17 @@ def test_rigid_limit_retrograde_nutation_of_a_prolate_spinner():
                     translation="fixed")
     nf, _ = check(system)
     assert nf.direction == "retrograde"
+
+
+@pytest.mark.parametrize("inertia", [(2.0, 2.0, 4.0), (20.0, 20.0, 30.0)])
+def test_rigid_limit_with_a_rotor_of_given_inertia_keeps_the_gyrostat_frequency(inertia):
+    """rotors[i].inertia moves inertia between hub and rotor; the composite, and so the rigid
+    gyrostat's nutation, is unchanged (the rotor's spin rate R / Ja, and the step, change)."""
+    from spinstab.multibody.model import _rotor_split
+
+    rods = (Rod("radial", 3.0, 1.0, STIFF, root=0.8, azimuth_deg=0.0),
+            Rod("radial", 3.0, 1.0, STIFF, root=0.8, azimuth_deg=180.0))
+    system = System(spin_rate=2.0, body=Body(300.0, (200.0, 210.0, 260.0)), rods=rods,
+                    rotors=(Rotor(40.0, inertia),))
+    assert _rotor_split(system)[0][0][1] == inertia
+    check(system, step=0.005, duration=15.0)
