@@ -71,10 +71,15 @@ def _status(results, users, strict) -> int:
 def _cmd_report(args) -> int:
     from .report import build_report
 
+    from ..outputs import check_output_dir
+
     t0 = time.perf_counter()
+    # every input checked before the output folder is created (nothing half-written)
+    check_output_dir(args.out, "--out")
     methods = _methods(args.methods) if args.methods else None
+    cases = [load_case(c) for c in args.config]
     users = _against(args)
-    doc = build_report(args.config, args.out, quick=args.quick, methods=methods, against=users, rtol=_rtol(args))
+    doc = build_report(cases, args.out, quick=args.quick, methods=methods, against=users, rtol=_rtol(args))
     n_fail = sum(len(r.failures) for r in doc["_results"])
     n_ok = sum(r.counts().get(v, 0) for r in doc["_results"] for v in ("pass", "converged", "accurate"))
     line = (f"report written to {args.out}/index.html (report.md, results.json) in {time.perf_counter() - t0:.0f} s; "

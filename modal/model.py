@@ -41,6 +41,9 @@ HUB_LOADS = ("M1", "M2", "M3", "K1", "K2", "K3")
 _U = np.finfo(float).eps
 #: Safety factor of the first-order error bound of the refined nutation root.
 ROOT_BOUND_FACTOR = 64.0
+#: A Newton step below ``ROUNDING_STEP * u * max(|s|, spin rate)`` ends the refinement:
+#: the iterate is at the rounding floor of det A~(s).
+ROUNDING_STEP = 64.0
 #: Default largest number of modes per bending plane accepted.
 MAX_MODES = 200
 
@@ -59,7 +62,7 @@ SE3 = skew(E3)
 def _cross(a, b) -> np.ndarray:
     """Cross product of two 3-vectors (np.cross is slow for single vectors)."""
     return np.array([a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]])
-#: Maps (A(0)[0:2, 0:2]) to the margin matrix: K = P A0 / W (physics.md).
+#: Maps (A(0)[0:2, 0:2]) to the margin matrix: K = P A0 / W (modal/DERIVATION.md).
 _P = np.array([[0.0, -1.0], [1.0, 0.0]])
 
 
@@ -116,7 +119,7 @@ class StabilityResult:
     margin : float
         Smallest eigenvalue of the margin matrix, kg m^2.
     margin_matrix : ndarray, shape (2, 2)
-        K_N, kg m^2 (physics.md's K from the N-mode static condensation).
+        K_N, kg m^2 (the margin matrix K of modal/DERIVATION.md from the N-mode static condensation).
     supercritical_rods : list of int
         Rods whose own static stiffness in the rotating frame (clamped to a
         hub spinning about a fixed axis) is not positive definite.
@@ -239,6 +242,14 @@ class ModalModel:
         self._assemble()
         self._ss = None
 
+    def __repr__(self) -> str:
+        s = self.system
+        kinds = [r.kind for r in s.rods]
+        rods = ", ".join(f"{kinds.count(k)} {k}" for k in ("radial", "axial") if k in kinds) or "no"
+        return (f"ModalModel({s.name or 'unnamed system'!s}: {self.modes} modes per rod and plane, "
+                f"{self.basis} basis, {rods} rods, {self.n} modal coordinates, spin {s.spin_rate:g} rad/s, "
+                f"{'fixed' if self.fixed else 'free'} translation)")
+
     # ------------------------------------------------------------------ assembly
     def _assemble(self):
         sysm, N = self.system, self.modes
@@ -350,7 +361,8 @@ class ModalModel:
             cho = scipy.linalg.cho_factor(self.mass_matrix)
         except np.linalg.LinAlgError as exc:
             raise NumericalError(f"mass matrix of the {self.modes}-mode model not positive "
-                                 f"definite: {exc}") from exc
+                                 f"definite: {exc}; the assumed modes are nearly dependent at this "
+                                 "count: try fewer modes") from exc
         A = np.zeros((m + n, m + n))
         A[:m, :m] = -scipy.linalg.cho_solve(cho, self.velocity_matrix)
         A[:m, m:] = -scipy.linalg.cho_solve(cho, self.stiffness_matrix)
@@ -456,7 +468,7 @@ class ModalModel:
 
     # ------------------------------------------------------------ zero frequency
     def margin_matrix(self) -> np.ndarray:
-        """Margin matrix K_N (physics.md's K), kg m^2, shape (2, 2).
+        """Margin matrix K_N (modal/DERIVATION.md), kg m^2, shape (2, 2).
 
         Static condensation (s = 0) of the modal coordinates and, with free
         translation, of c1, c2; Omega3 and c3 decouple at s = 0. With
@@ -473,10 +485,12 @@ class ModalModel:
             try:
                 lu = scipy.linalg.lu_factor(Kq, check_finite=True)
             except (np.linalg.LinAlgError, ValueError) as exc:  # pragma: no cover
-                raise NumericalError(f"modal stiffness singular ({self.modes} modes): {exc}") from exc
+                raise NumericalError(f"modal stiffness singular ({self.modes} modes): {exc}; a rod at its "
+                                     "static stability limit: move the parameter slightly") from exc
             if np.any(np.abs(np.diag(lu[0])) < 1e3 * _U * np.abs(np.diag(Kq)).max()):
                 raise NumericalError(f"modal stiffness of the {self.modes}-mode model is singular "
-                                     "(a rod at its static stability limit): margin undefined")
+                                     "(a rod at its static stability limit): margin undefined; move the "
+                                     "parameter slightly off the limit")
             A0 = A0 - Kb[np.ix_(sel, range(self.n))] @ scipy.linalg.lu_solve(lu, Cb[h:][:, sel])
         if not self.fixed:
             A0 = A0[:2, :2] - A0[:2, 2:] @ np.linalg.solve(A0[2:, 2:], A0[2:, :2])
@@ -664,13 +678,19 @@ class ModalModel:
             hist.append(abs(delta))
             if abs(delta) <= 4 * _U * max(abs(s), 1e-300) or abs(delta) < 1e-300:
                 break
+            if abs(delta) <= ROUNDING_STEP * _U * max(abs(s), W):
+                # At the rounding floor: the iterates now wander by a few ulps of
+                # |s| (the step of SciSpin-1's 2-mode root settles at 1.8e-16
+                # rad/s on |s| = 0.084, above 4 u |s| = 7.5e-17).  The step left
+                # is far below the rounding-error bound of the root.
+                break
             if len(hist) > 4 and hist[-1] >= hist[-2] >= hist[-3] and hist[-1] <= 1e-10 * W:
                 break  # stagnated at rounding level
         else:
             raise NumericalError(f"Newton refinement of the nutation root did not converge in "
                                  f"{maxiter} iterations from s0 = {s0} ({self.modes} modes, "
                                  f"basis {self.basis}, elastic scale {scale:g}); last step "
-                                 f"{hist[-1] if hist else 0:g}")
+                                 f"{hist[-1] if hist else 0:g} rad/s; try another mode count or basis")
         if not bound:
             return s, None, None, it
         At, dA, E = self._reduced(s, derivative=True, scale=scale, error=True)

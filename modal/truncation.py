@@ -29,7 +29,7 @@ import scipy.optimize
 from ..errors import ConfigError, NumericalError
 from ..paths import get_parameter, set_parameter
 from ..system import System
-from .model import ModalModel, _check_basis, _check_modes
+from .model import MAX_MODES, ModalModel, _check_basis, _check_modes
 from .shapes import BASES
 
 QUANTITIES = ("margin", "critical", "nutation")
@@ -356,11 +356,11 @@ class ConvergenceResult:
 
     def plot(self):
         """Log-log plot of the relative error versus N; returns a matplotlib Figure."""
-        import matplotlib
-        matplotlib.use("Agg")
-        import matplotlib.pyplot as plt
+        from matplotlib.figure import Figure  # no pyplot: no global figure left open
 
-        fig, ax = plt.subplots(figsize=(6, 4.2))
+        fig = Figure(figsize=(6, 4.2))
+        ax = fig.subplots()
+        drawn = 0
         for b, errs in self.errors.items():
             n = np.array([m for m, e in zip(self.modes, errs) if e is not None and e > 0])
             e = np.array([e for e in errs if e is not None and e > 0])
@@ -368,11 +368,16 @@ class ConvergenceResult:
                 rate = self.rates.get(b)
                 lab = f"{b} modes" + (f" (rate N^-{rate:.2f})" if rate else "")
                 ax.loglog(n, e, "o-", label=lab)
+                drawn += 1
+        if not drawn:
+            ax.text(0.5, 0.5, "no nonzero error to plot (the N-mode values equal the exact one)",
+                    ha="center", va="center", transform=ax.transAxes)
         ax.set_xlabel("modes per rod and plane N")
         ax.set_ylabel(f"relative error of the {self.quantity}")
         ax.set_title(f"{self.quantity}: N-mode model vs exact ({self.exact:.6g})")
         ax.grid(True, which="both", alpha=0.3)
-        ax.legend()
+        if drawn:
+            ax.legend()
         fig.tight_layout()
         return fig
 
@@ -400,12 +405,19 @@ def parse_modes(text) -> list:
         try:
             if ".." in t:
                 a, b = t.split("..")
-                out = list(range(int(a), int(b) + 1))
+                a, b = int(a), int(b)
+                ends = [a, b]
             else:
-                out = [int(v) for v in t.split(",") if v.strip()]
+                ends = out = [int(v) for v in t.split(",") if v.strip()]
         except ValueError:
             raise ConfigError("--modes", f"expected 'A..B', a comma list or one integer, got {text!r}") \
                 from None
+        bad = [m for m in ends if not 1 <= m <= MAX_MODES]
+        if bad:
+            raise ConfigError("--modes", f"mode counts must be between 1 and {MAX_MODES}, got {bad[0]} "
+                              f"in {text!r}")
+        if ".." in t:
+            out = list(range(a, b + 1))
         out = [_check_modes(m) for m in out]
     if not out:
         raise ConfigError("--modes", f"no mode counts in {text!r}")
