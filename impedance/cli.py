@@ -18,8 +18,10 @@ from ..outputs import check_output_dir, check_output_file, make_output_parent
 #: Largest scan of ``limit --points`` and ``campbell --points`` (each point is
 #: one full solve; 10000 already takes minutes).
 MAX_POINTS = 10000
-#: Largest ``--modes`` of ``frequencies --method modal``: the all-roots search
-#: grows as N^2.5 (SciSpin-1: 32 modes 2.7 s, 64 modes 7.6 s, 100 modes 23 s).
+#: Largest ``--modes`` of ``frequencies`` and ``limit`` with ``--method modal``:
+#: the all-roots search grows as N^2.5 (SciSpin-1: 32 modes 2.7 s, 64 modes
+#: 7.6 s, 100 modes 23 s, 200 modes past 120 s) and ``limit`` solves at every
+#: scan point.
 MAX_FREQUENCY_MODES = 64
 #: Largest ``--modes`` otherwise (the modal model's own bound).
 MAX_MODES = 200
@@ -58,7 +60,8 @@ def _check_method(args, max_modes: int = MAX_MODES):
         args.basis = "cantilever"
     if args.modes > max_modes:
         raise ConfigError("--modes", f"at most {max_modes} for this command, got {args.modes} (its cost "
-                          f"grows as N^2.5: 64 modes take about 8 s); stability accepts up to {MAX_MODES}")
+                          f"grows as N^2.5 to N^3 per solve and it solves many times); stability accepts "
+                          f"up to {MAX_MODES}")
 
 
 def _cmd_stability(args):
@@ -110,7 +113,7 @@ def _cmd_frequencies(args):
 
 
 def _cmd_limit(args):
-    _check_method(args)
+    _check_method(args, MAX_FREQUENCY_MODES)
     lo, hi = args.range
     if args.method == "modal" and args.points < 3:
         raise ConfigError("--points", f"the modal model's scan needs >= 3 points, got {args.points}")

@@ -205,7 +205,8 @@ def default_record(system: System, elements: int | None = None, step: float | No
     if duration > cap:
         note = (f"capped at {cap:.4g} s ({DEFAULT_WORK:.0e} element-steps, {cap / period:.2g} of the "
                 f"{period:.4g} s {source} nutation periods; {duration:.4g} s would take about "
-                f"{duration / cap:.2g} times longer): give --duration for a longer record")
+                f"{duration / cap:.2g} times longer): give --duration for a longer record"
+                + (", or fewer --elements for cheaper steps" if cap < MIN_PERIODS * period else ""))
         duration = cap
     return duration, note
 
