@@ -50,15 +50,16 @@ from __future__ import annotations
 
 from collections import Counter
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
+from .. import nutation as _nut
 from ..errors import NumericalError
 from ..results import Root
 from ..system import RADIAL
 from .axial import cantilever_eigenvalues, damped_axial_poles
-from .model import ImpedanceModel
+from .model import ImpedanceModel, stability
 
 
 @dataclass
@@ -68,9 +69,17 @@ class NutationMode:
     frequency: float
     growth_rate: float
     direction: str  # "prograde" (with the spin), "retrograde", or "divergent" (real root)
+    #: another root could carry the name as well (a veering with a rod mode)
+    ambiguous: bool = False
+    #: the roots it is ambiguous with, as [Re s, Im s] (the chosen one first); empty if unambiguous
+    candidates: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        return {"frequency": self.frequency, "growth_rate": self.growth_rate, "direction": self.direction}
+        d = {"frequency": self.frequency, "growth_rate": self.growth_rate, "direction": self.direction,
+             "ambiguous": bool(self.ambiguous)}
+        if self.ambiguous:
+            d["candidates"] = [[float(c[0]), float(c[1])] for c in self.candidates]
+        return d
 
 
 @dataclass
@@ -82,11 +91,17 @@ class FrequencyResult:
     decoupled: list
     max_frequency: float
     method: str = "impedance"
+    #: growing roots that are not the nutation (rod modes of supercritical axial rods):
+    #: dicts {"s": [Re, Im], "rods": [rod indices]}
+    growing_rod_modes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        return {"method": self.method, "roots": [r.to_dict() for r in self.roots],
-                "nutation": self.nutation.to_dict(), "decoupled": self.decoupled,
-                "max_frequency": self.max_frequency}
+        d = {"method": self.method, "roots": [r.to_dict() for r in self.roots],
+             "nutation": self.nutation.to_dict(), "decoupled": self.decoupled,
+             "max_frequency": self.max_frequency}
+        if self.growing_rod_modes:
+            d["growing_rod_modes"] = self.growing_rod_modes
+        return d
 
 
 # -- decoupled frequencies ------------------------------------------------------------
@@ -877,20 +892,78 @@ class RootFinder:
         metric = G * np.abs(v) ** 2
         return P * (metric[:, 0] + metric[:, 1]) / metric.sum(axis=1)
 
+    def would_grow(self, s) -> np.ndarray:
+        """Whether undamped roots s would grow under a small damping on every rod (bool array).
+
+        First-order perturbation of each root by a retardation time tau = 1e-6/W on
+        every rod: ds = -(y^H dA v)/(y^H A'(s) v) with v, y the null vectors of the
+        undamped A(s). Re ds > 0 marks a mode of negative energy (Krein signature):
+        the nutation beyond the limit or a supercritical rod's mode
+        (DERIVATION.md, "The nutation mode on both sides of the limit").
+        """
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        if s.size == 0 or not self.system.rods:
+            return np.zeros(s.size, dtype=bool)
+        tau = 1e-6 / self.W
+        test = ImpedanceModel(replace(self.system, rods=tuple(replace(r, damping=tau) for r in self.system.rods)))
+        A = self.undamped.active(s)
+        u, _, vh = np.linalg.svd(A)
+        v, y = vh[:, -1, :].conj(), u[:, :, -1].conj()
+        h = 1e-6 * np.maximum(np.abs(s), 1e-3 * self.W)
+        dA = (self.undamped.active(s + h) - self.undamped.active(s - h)) / (2 * h)[:, None, None]
+        dT = test.active(s) - A
+        ds = -np.einsum("ri,rij,rj->r", y, dT, v) / np.einsum("ri,rij,rj->r", y, dA, v)
+        return ds.real > 1e-3 * tau * np.maximum(np.abs(s), 1e-3 * self.W) ** 2
+
+    def _shares(self, s):
+        """Transverse hub share of the (undamped) modes at roots s (as :func:`hub_null_vector`)."""
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        _, sv, vh = np.linalg.svd(self.undamped.active(s))
+        out = np.empty(s.size)
+        for k in range(s.size):
+            cands = [vh[k, -1].conj()]
+            if sv.shape[1] > 1 and sv[k, -2] <= 1e-7 * sv[k, 0]:
+                cands.append(vh[k, -2].conj())
+            out[k] = max(_transverse_share(v, self.undamped) for v in cands)
+        return out
+
+    def identify_nutation(self, undamped, s_all, cont_index):
+        """The nutation among the roots (spinstab.nutation.identify with this model's inputs)."""
+        st = stability(self.system, model=self.undamped)
+        unstable = st.margin <= 0.0
+        share = self._shares(undamped)
+        if self.damped_any:
+            growing = s_all.real > 1e-10 * self.W
+        elif not unstable and not st.supercritical_rods:
+            growing = np.zeros(undamped.size, dtype=bool)  # every mode of positive energy
+        else:
+            growing = self.would_grow(undamped)
+            # a real root (divergence) grows in any case
+            growing |= np.abs(undamped.imag) <= 1e-9 * np.abs(undamped) + 1e-300
+            growing &= ~((undamped.real < 0) & (np.abs(undamped.imag) <= 1e-9 * np.abs(undamped)))
+        est = _nut.quasi_static_nutation(st.margin_matrix, self.system.mass_properties.inertia, self.W)
+        return _nut.identify(undamped if not self.damped_any else s_all, share, growing, unstable,
+                             continued=cont_index, estimate=est), st
+
     def solve(self) -> FrequencyResult:
+        """All roots in the band, the nutation identified (DERIVATION.md, "Root finding").
+
+        The single place where a full solve's roots become a :class:`FrequencyResult`
+        (:meth:`result`).
+        """
         undamped = np.array(self.undamped_roots(), dtype=complex)
-        # the nutation mode: the root continued from the rigid-body nutation as the rods'
-        # elastic parts are switched on; if that continuation fails, the root with the
-        # largest hub transverse-rotation participation
+        # the root continued from the rigid-body nutation as the rods' elastic parts are
+        # switched on (the nutation below the limit); appended if the scan lacks it
         try:
             cont = self.nutation_root()
             cont = complex(abs(cont.real), abs(cont.imag))
         except NumericalError:
             cont = None
+        i_cont = None
         if cont is not None:
             dist = np.abs(undamped - cont) if undamped.size else np.array([np.inf])
             if dist.min() <= 1e-5 * max(abs(cont), 1e-9 * self.W):
-                i_nut = int(np.argmin(dist))
+                i_cont = int(np.argmin(dist))
             else:
                 # not among the scanned roots (e.g. below the scan's lowest frequency): refined
                 D = CharacteristicFunction(self.undamped)
@@ -898,26 +971,36 @@ class RootFinder:
                 cont = complex(abs(ref.real), abs(ref.imag)) if ok else cont
                 undamped = np.append(undamped, cont)
                 self.root_blocks.append(next(b for b in self.blocks if 0 in b))
-                i_nut = undamped.size - 1
-        elif undamped.size:
-            i_nut = int(np.argmax(self.participation(undamped, self.undamped)))
-        else:
+                i_cont = undamped.size - 1
+        if not undamped.size:
             raise NumericalError(f"no root of det A below {self.max_frequency:g} rad/s and the rigid-body "
                                  "nutation could not be continued: raise max_frequency")
         s_all, ok = self.continue_in_damping(undamped, self.root_blocks)
         if not np.all(ok):
             bad = undamped[~ok]
             raise NumericalError(f"root continuation in damping did not converge from s = {bad[:3]}")
+        ident, st = self.identify_nutation(undamped, s_all, i_cont)
+        return self.result(undamped, s_all, ident, st)
+
+    def result(self, undamped, s_all, ident, st) -> FrequencyResult:
+        """The FrequencyResult of a full solve (roots, nutation, decoupled frequencies)."""
+        i_nut = ident.index
         # the roots as found (before sorting), for tracking them along a parameter (campbell)
         self.found = {"s": s_all, "undamped": undamped, "blocks": list(self.root_blocks), "nutation": i_nut}
         result = [Root(complex(x.real, abs(x.imag)), "nutation" if i == i_nut else "rod")
                   for i, x in enumerate(s_all)]
+        nut = result[i_nut]
         result.sort(key=lambda r: (r.s.imag, r.s.real))
-        nut = next(r for r in result if r.kind == "nutation")
+        cands = [[float(s_all[k].real), float(abs(s_all[k].imag))] for k in ident.candidates]
         mode = NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
-                            direction=nutation_direction(nut.s, self.damped))
+                            direction=nutation_direction(nut.s, self.damped),
+                            ambiguous=ident.ambiguous, candidates=cands if ident.ambiguous else [])
+        growing = []
+        if st.supercritical_rods:
+            growing = [{"s": [float(s_all[k].real), float(abs(s_all[k].imag))],
+                        "rods": list(st.supercritical_rods)} for k in ident.growing_other]
         return FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
-                               max_frequency=self.max_frequency)
+                               max_frequency=self.max_frequency, growing_rod_modes=growing)
 
 
 def natural_frequencies(system, max_frequency: float | None = None) -> FrequencyResult:
