@@ -819,6 +819,36 @@ class ModalModel:
                 s = complex(s.real, 1e-9 * abs(s))
         s, bound, x, k = self.refine_root(s)
         it += k
+        # which root is the nutation: the rule shared with the exact model (spinstab.nutation;
+        # impedance/DERIVATION.md, "The nutation mode on both sides of the limit"): below the
+        # limit the continued root; beyond it (or with a supercritical rod) the hub mode that
+        # grows with internal damping (undamped: that would grow under a small damping)
+        st = self.stability()
+        if st.margin <= 0.0 or st.supercritical_rods:
+            from dataclasses import replace as _replace
+            from spinstab import nutation as _nut
+            ev, V = self.nontrivial_poles()
+            share = self._participation(V)
+            tol = 1e-9 * max(W, 1.0) + 1e-13 * float(np.max(np.abs(ev)))
+            if any(r.damping > 0 for r in self.system.rods):
+                growing = ev.real > tol
+            else:
+                tau = 1e-5 / W
+                test = ModalModel(_replace(self.system, rods=tuple(_replace(r, damping=tau)
+                                                                   for r in self.system.rods)),
+                                  modes=self.modes, basis=self.basis)
+                evt = test.nontrivial_poles()[0]
+                near = evt[np.argmin(np.abs(evt[None, :] - ev[:, None]), axis=1)]
+                growing = (near.real - ev.real) > tol
+            growing |= ev.real > tol  # a divergent (real) root grows in any case
+            ref = complex(abs(s.real), abs(s.imag))
+            folded = np.where(ev.imag < 0, ev.conj(), ev)
+            cont = int(np.argmin(np.abs(folded - ref)))
+            ident = _nut.identify(ev, share, growing, st.margin <= 0.0, continued=cont,
+                                  estimate=_nut.quasi_static_nutation(st.margin_matrix, self.J0, W))
+            if ident.index != cont:
+                s, bound, x, k = self.refine_root(complex(folded[ident.index]))
+                it += k
         if abs(s.imag) <= bound:
             # a real root: refine on the real axis, and its partner; report the larger
             cands = []
