@@ -1,0 +1,179 @@
+"""The nutation, defined on both sides of the stability limit (impedance/DERIVATION.md,
+"The nutation mode on both sides of the limit").
+
+Reproduces: with damping on every rod and no supercritical rod, Kulla's K verdict and the sign
+of the reported nutation's growth rate agree (unstable <=> the nutation grows, retrograde);
+undamped, the nutation is continuous through the limit (its signed body-frame frequency passes
+through zero, never jumps to another branch); the exact roots against the converged N-mode model
+(rotating basis) and the modal nutation following the same definition. SciSpin-1 (a craft no
+model was tuned to: 20 m wire-like radial booms, eps ~ 2.5e-4 at 1 rad/s, an axial boom) among
+the cases.
+"""
+
+import dataclasses
+
+import numpy as np
+import pytest
+
+from spinstab import Body, Rod, Rotor, System
+from spinstab.impedance import campbell, natural_frequencies, stability
+from spinstab.modal import ModalModel
+from spinstab.nutation import identify, quasi_static_nutation
+
+
+def scispin(spin_rate=1.0, damping=0.0):
+    """SciSpin-1 of issue 11: oblate hub, four 20 m wire-like booms with probes, one axial boom."""
+    radial = dict(length=20.0, mass_per_length=0.05, bending_stiffness=2.0, root=1.0, tip_mass=0.3,
+                  damping=damping)
+    rods = tuple(Rod("radial", azimuth_deg=a, **radial) for a in (0.0, 180.0, 90.0, 270.0))
+    rods += (Rod("axial", 4.0, 0.8, 300.0, root=0.9, direction="+3", tip_mass=1.5, damping=damping),)
+    return System(spin_rate, Body(450.0, (380.0, 380.0, 420.0)), rods)
+
+
+def signed(nut):
+    """Body-frame nutation frequency with its direction: + prograde, - retrograde."""
+    return -nut.frequency if nut.direction == "retrograde" else nut.frequency
+
+
+def test_scispin_damped_beyond_the_limit_nutation_is_the_growing_retrograde_root():
+    # issue 11: stability says UNSTABLE (margin -97.6 kg m^2) at 2 rad/s, but the decaying
+    # 1.17 rad/s prograde root had been reported as the nutation
+    system = scispin(2.0, damping=0.05)
+    st = stability(system)
+    assert not st.stable and st.margin == pytest.approx(-97.62, abs=0.01) and not st.supercritical_rods
+    res = natural_frequencies(system, max_frequency=3.0)
+    nut = res.nutation
+    assert nut.growth_rate > 0 and nut.direction == "retrograde"
+    # the only growing root of the band is the nutation
+    growing = [r for r in res.roots if r.growth_rate > 0]
+    assert [r.kind for r in growing] == ["nutation"]
+    # the quasi-static prediction of K (rigid-body formula with the elastic K: |K| W / I_T)
+    est = quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, 2.0)
+    assert nut.frequency == pytest.approx(abs(est), rel=0.05)
+    assert res.to_dict()["nutation"]["ambiguous"] is False
+
+
+def test_scispin_damped_modal_model_reports_the_same_growing_nutation():
+    system = scispin(2.0, damping=0.05)
+    exact = natural_frequencies(system, max_frequency=3.0).nutation
+    modal = ModalModel(system, modes=8, basis="rotating").nutation(compare_plain=False)
+    assert modal.direction == exact.direction == "retrograde"
+    assert modal.frequency == pytest.approx(exact.frequency, rel=1e-5)
+    assert modal.growth_rate == pytest.approx(exact.growth_rate, rel=1e-3)
+
+
+@pytest.mark.parametrize("W", [1.0, 1.5, 2.0])
+def test_scispin_damped_verdict_and_growth_sign_agree(W):
+    system = scispin(W, damping=0.05)
+    st = stability(system)
+    nut = natural_frequencies(system, max_frequency=3.0).nutation
+    assert (nut.growth_rate > 0) == (not st.stable)
+    assert (nut.direction == "retrograde") == (not st.stable)
+
+
+def test_scispin_undamped_nutation_is_continuous_through_the_limit():
+    # issue 11: from ~1.64 rad/s the label had jumped to a 1.36 rad/s prograde root, the
+    # retrograde nutation continued from below being labelled "rod"
+    system = scispin(1.0)
+    speeds = np.linspace(1.0, 2.0, 11)
+    sweep = campbell(system, speeds, max_frequency=3.0)
+    f = np.array([signed(n) for n in sweep.nutation])
+    margins = np.array([stability(dataclasses.replace(system, spin_rate=w)).margin for w in speeds])
+    # the direction follows K: prograde below the limit, retrograde beyond
+    assert np.all((f > 0) == (margins > 0))
+    assert (margins > 0).any() and (margins < 0).any()
+    # continuous: the signed frequency decreases steadily (no jump by the ~1 rad/s to the rod branch)
+    assert np.all(np.diff(f) < 0) and np.abs(np.diff(f)).max() < 0.05
+    # every point the root a full solve identifies
+    for w, fi in zip(speeds[[0, 5, 7, 10]], f[[0, 5, 7, 10]]):
+        full = natural_frequencies(dataclasses.replace(system, spin_rate=w), max_frequency=3.0).nutation
+        assert signed(full) == pytest.approx(fi, rel=1e-7, abs=1e-10)
+
+
+def test_identify_reports_a_veering_as_ambiguous():
+    # two hub modes of comparable share 3% apart, both decaying, below the limit
+    s = np.array([0.3j - 1e-3, 0.309j - 1e-3, 1.2j - 1e-3])
+    ident = identify(s, share=[0.4, 0.3, 0.2], growing=[False] * 3, unstable=False, continued=0)
+    assert ident.index == 0 and ident.ambiguous and ident.candidates == [0, 1]
+    # far apart: unambiguous
+    ident = identify(s[[0, 2]], share=[0.4, 0.2], growing=[False] * 2, unstable=False, continued=0)
+    assert not ident.ambiguous and ident.candidates == [0]
+    # beyond the limit the growing hub mode, whatever the continuation says
+    ident = identify(s, share=[0.4, 0.3, 0.2], growing=[False, False, True], unstable=True, continued=0)
+    assert ident.index == 2
+
+
+def supercritical_craft(damping=0.01):
+    """An oblate craft (K > 0) whose axial boom spins above its first bending frequency."""
+    rods = (Rod("axial", 2.0, 1.0, 8.0, root=0.5, direction="+3", damping=damping),)
+    return System(3.0, Body(200.0, (100.0, 100.0, 180.0)), rods)
+
+
+def test_supercritical_axial_rod_growing_mode_is_named_and_nutation_decays():
+    system = supercritical_craft()
+    st = stability(system)
+    assert st.margin > 0 and st.supercritical_rods == [0]
+    res = natural_frequencies(system)
+    assert res.nutation.growth_rate < 0 and res.nutation.direction == "prograde"
+    assert res.growing_rod_modes and res.growing_rod_modes[0]["rods"] == [0]
+    grown = complex(*res.growing_rod_modes[0]["s"])
+    assert grown.real > 0
+    assert any(abs(r.s - grown) < 1e-9 and r.kind == "rod" for r in res.roots)
+
+
+# -- the battery: eps 1e-1 .. 1e-5, tip masses, axial rods, a rotor, both sides, damped/undamped --
+
+def battery_craft(eps, tip, axial, rotor, damped, oblate):
+    W = 1.0
+    L, mu = 8.0, 0.2
+    tau = 0.02 if damped else 0.0
+    rods = tuple(Rod("radial", L, mu, eps * mu * W ** 2 * L ** 4, root=1.0, azimuth_deg=a,
+                     tip_mass=0.5 if tip else 0.0, damping=tau) for a in (0.0, 180.0))
+    if axial:
+        rods += (Rod("axial", 2.0, 0.8, 60.0, root=0.8, direction="+3", tip_mass=0.3 if tip else 0.0,
+                     damping=tau),)
+    I3 = 260.0 if oblate else 150.0
+    rotors = (Rotor(15.0),) if rotor else ()
+    return System(W, Body(300.0, (200.0, 200.0, I3)), rods, rotors=rotors)
+
+
+def check_craft(system, modes):
+    st = stability(system)
+    res = natural_frequencies(system, max_frequency=2.5)
+    nut = res.nutation
+    damped = any(r.damping > 0 for r in system.rods)
+    if not st.supercritical_rods:
+        assert (nut.direction == "retrograde") == (not st.stable)
+        if damped:
+            assert (nut.growth_rate > 0) == (not st.stable)
+    modal = ModalModel(system, modes=modes, basis="rotating")
+    mnut = modal.nutation(compare_plain=False)
+    assert mnut.direction == nut.direction
+    assert mnut.frequency == pytest.approx(nut.frequency, rel=1e-3, abs=1e-6)
+    # every exact root below 2 rad/s has a modal root next to it
+    mroots = np.array([r.s for r in modal.roots(max_frequency=2.5)])
+    for r in res.roots:
+        if r.frequency < 2.0:
+            assert np.abs(mroots - r.s).min() <= 2e-3 * max(abs(r.s), 0.05), r
+    return st.stable
+
+
+FAST = [(1e-2, True, True, False, True, True), (1e-2, True, True, False, True, False),
+        (1e-3, False, False, True, False, False)]
+
+
+@pytest.mark.parametrize("params", FAST)
+def test_nutation_identity_and_roots_against_modal_fast_subset(params):
+    check_craft(battery_craft(*params), modes=16)
+
+
+BATTERY = [(eps, tip, axial, rotor, damped, oblate)
+           for eps in (1e-1, 1e-2, 1e-3, 1e-4, 1e-5) for tip in (False, True) for axial in (False, True)
+           for rotor in (False, True) for damped in (False, True) for oblate in (False, True)
+           if not (rotor and axial and tip)]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("params", BATTERY)
+def test_nutation_identity_and_roots_against_converged_modal_battery(params):
+    check_craft(battery_craft(*params), modes=32)
