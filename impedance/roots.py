@@ -267,7 +267,7 @@ def _band_grid(poles, wmax, n=600):
     return np.unique(g)
 
 
-def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
+def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None, bound=None):
     """Complex secant iterations from (s0, s1), vectorised: arrays of starts solve together.
 
     ``f(s, idx)`` evaluates the function of the starts ``idx`` (indices into
@@ -282,7 +282,10 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
     s1 only (s0 is not used) and the first step is Newton's with that slope. ``slopes`` (an
     array to fill): the last secant slopes taken over a step above 1e-11
     relative (round-off in f then costs ~1e-5 of the slope; for the next
-    call's ``slope``).
+    call's ``slope``). ``bound`` (rad/s, optional): an iterate with |s| above it
+    is not evaluated and counts as not converged (a trial point far outside the
+    band asked for would demand a rod resolution nobody needs; the caller then
+    refuses the step).
     """
     scalar = np.ndim(s0) == 0
     s0 = np.atleast_1d(np.asarray(s0, dtype=complex)).copy()
@@ -298,6 +301,7 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
         f0[~known] = f(s0[~known], everything[~known])
     start = s1.copy()
     done = np.zeros(s0.shape, bool)
+    lost = np.zeros(s0.shape, bool)  # left the bound: given up
     virtual = known.copy()  # s0 is the virtual point (no measured slope yet)
     for _ in range(maxit):
         act = ~done & (f1 != f0) & np.isfinite(f1)
@@ -315,13 +319,20 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
         # a step below tol is the last one: its end point is not evaluated
         conv = np.abs(step) <= tol * np.maximum(np.abs(s2), 1e-300)
         idx = everything[act]
+        if bound is not None:
+            out = ~conv & (np.abs(s2) > bound)
+            lost[idx[out]] = True
+            done[idx[out]] = True
+            conv_or_out = conv | out
+        else:
+            conv_or_out = conv
         s0[act], f0[act] = s1[act], f1[act]
         s1[act] = s2
-        if not conv.all():
-            f1[idx[~conv]] = f(s2[~conv], idx[~conv])
+        if not conv_or_out.all():
+            f1[idx[~conv_or_out]] = f(s2[~conv_or_out], idx[~conv_or_out])
         done[idx[conv]] = True
     # not reaching tol can be round-off in f: accepted when the last step was below 1e-9
-    ok = done | (np.abs(f1) < 1e-10) | (np.abs(s1 - s0) <= 1e-9 * np.abs(s1))
+    ok = (done | (np.abs(f1) < 1e-10) | (np.abs(s1 - s0) <= 1e-9 * np.abs(s1))) & ~lost
     if scalar:
         return s1[0], bool(ok[0])
     return s1, ok
@@ -1211,6 +1222,13 @@ class _Tracker:
         return sum(w * h[k] for w, h in zip(self._weights(x), self.history))
 
     def step(self, system, x, lenient: bool = False):
+        """:meth:`_step`; numerical trouble at a trial point refuses the step (None)."""
+        try:
+            return self._step(system, x, lenient)
+        except NumericalError:
+            return None
+
+    def _step(self, system, x, lenient: bool = False):
         """Roots at parameter value x (system = the system there): (s, nutation index).
 
         None when the step is refused (a smaller step may succeed), "restart"
@@ -1274,8 +1292,10 @@ class _Tracker:
         slopes = np.full(pred.shape, np.nan + 0j)
         slope = self._slope_estimate(x)
         known = np.isfinite(slope)
-        s, ok = _secant(f, pred, np.where(known, pred, pred * (1 + 1e-6) + 1e-9 * W), tol=1e-12, maxit=15,
-                        slope=slope, slopes=slopes)
+        # trial points stay within twice the band (and twice the roots' own moduli)
+        bound = 2.0 * max(self.wmax, float(np.abs(pred).max(initial=0.0)), W)
+        s, ok = _secant(f, pred, np.where(known, pred, pred * (1 + 1e-6) + 1e-9 * W), tol=1e-12,
+                        maxit=15, slope=slope, slopes=slopes, bound=bound)
         if not ok.all() and not lenient:
             return None
         bad = ~ok

@@ -123,12 +123,12 @@ def test_supercritical_axial_rod_growing_mode_is_named_and_nutation_decays():
 
 # -- the battery: eps 1e-1 .. 1e-5, tip masses, axial rods, a rotor, both sides, damped/undamped --
 
-def battery_craft(eps, tip, axial, rotor, damped, oblate):
+def battery_craft(eps, tip, axial, rotor, damped, oblate, azimuths=(0.0, 180.0, 90.0, 270.0)):
     W = 1.0
     L, mu = 8.0, 0.2
     tau = 0.02 if damped else 0.0
     rods = tuple(Rod("radial", L, mu, eps * mu * W ** 2 * L ** 4, root=1.0, azimuth_deg=a,
-                     tip_mass=0.5 if tip else 0.0, damping=tau) for a in (0.0, 180.0))
+                     tip_mass=0.5 if tip else 0.0, damping=tau) for a in azimuths)
     if axial:
         rods += (Rod("axial", 2.0, 0.8, 60.0, root=0.8, direction="+3", tip_mass=0.3 if tip else 0.0,
                      damping=tau),)
@@ -143,8 +143,11 @@ def check_craft(system, modes):
     nut = res.nutation
     damped = any(r.damping > 0 for r in system.rods)
     if not st.supercritical_rods:
-        assert (nut.direction == "retrograde") == (not st.stable)
-        if damped:
+        # beyond the limit retrograde (K negative definite) or divergent (K indefinite: a real
+        # root, an unsymmetric craft between its two limits); below it prograde
+        beyond = "divergent" if np.linalg.det(st.margin_matrix) < 0 else "retrograde"
+        assert nut.direction == (beyond if not st.stable else "prograde")
+        if damped or np.linalg.det(st.margin_matrix) < 0:
             assert (nut.growth_rate > 0) == (not st.stable)
     modal = ModalModel(system, modes=modes, basis="rotating")
     mnut = modal.nutation(compare_plain=False)
@@ -165,6 +168,14 @@ FAST = [(1e-2, True, True, False, True, True), (1e-2, True, True, False, True, F
 @pytest.mark.parametrize("params", FAST)
 def test_nutation_identity_and_roots_against_modal_fast_subset(params):
     check_craft(battery_craft(*params), modes=16)
+
+
+@pytest.mark.parametrize("damped", [False, True])
+def test_unsymmetric_craft_beyond_the_limit_nutation_is_the_divergent_root(damped):
+    # one radial pair: I1 != I2, K indefinite: the nutation pair has met on the real axis
+    system = battery_craft(1e-1, False, False, False, damped, False, azimuths=(0.0, 180.0))
+    assert np.linalg.det(stability(system).margin_matrix) < 0
+    check_craft(system, modes=16)
 
 
 BATTERY = [(eps, tip, axial, rotor, damped, oblate)
