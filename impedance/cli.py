@@ -8,6 +8,7 @@ JSON contract plus ``"modes"``.
 from __future__ import annotations
 
 import importlib
+import sys
 from pathlib import Path
 
 from ..cli import print_json, table
@@ -80,6 +81,12 @@ def _cmd_frequencies(args):
     n = out["nutation"]
     print(f"nutation: {num(n['frequency'], '.10g')} rad/s, growth rate {num(n['growth_rate'], '.4e')} 1/s"
           + (f", {n['direction']}" if "direction" in n else ""))
+    if n.get("ambiguous"):
+        print("  ambiguous (a veering with a rod mode); candidates: "
+              + ", ".join(f"{c[1]:.8g} rad/s (growth {c[0]:.3e})" for c in n.get("candidates", [])))
+    for g in out.get("growing_rod_modes", []):
+        print(f"growing rod mode {g['s'][1]:.8g} rad/s, growth rate {g['s'][0]:.4e} 1/s "
+              f"(supercritical axial rod(s) {', '.join(str(i) for i in g['rods'])})")
     if out.get("decoupled"):
         print("decoupled rod frequencies (poles of det A), rad/s:")
         for d in out["decoupled"]:
@@ -129,6 +136,9 @@ def _cmd_campbell(args):
         fig.savefig(args.plot, dpi=150, bbox_inches="tight")
         plt.close(fig)
     out = result.to_dict()
+    for g in result.gaps:
+        print(f"spinstab: warning: spin rate {g['value']:.8g} rad/s not solved (a gap in the sweep): "
+              f"{g['reason']}", file=sys.stderr)
     if args.json:
         print_json(out)
         return 0

@@ -55,7 +55,7 @@ from dataclasses import dataclass, field, replace
 import numpy as np
 
 from .. import nutation as _nut
-from ..errors import NumericalError
+from ..errors import ConfigError, NumericalError
 from ..results import Root
 from ..system import RADIAL
 from .axial import cantilever_eigenvalues, damped_axial_poles
@@ -1046,6 +1046,10 @@ class CampbellResult:
     nutation : list of NutationMode
     full_solves : int
         Spin rates solved from scratch (the others were continued).
+    gaps : list of dict
+        Spin rates that could not be solved (neither continued nor from
+        scratch), ``{"value": rad/s, "reason": str}``; they are not in
+        ``spin_rates``.
     """
 
     spin_rates: np.ndarray
@@ -1053,11 +1057,13 @@ class CampbellResult:
     nutation: list
     full_solves: int = 0
     method: str = "impedance"
+    gaps: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
                 "roots": [[r.to_dict() for r in rs] for rs in self.roots],
-                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves}
+                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves,
+                "gaps": list(self.gaps)}
 
     def plot(self, ax=None, critical=()):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
@@ -1497,9 +1503,19 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
     -------
     list of (roots, nutation Root, System), int
         Per value: the sorted roots (Im >= 0, ascending), the nutation root and
-        the system; and the number of values solved from scratch.
+        the system (None at a value that could be solved neither by continuation
+        nor from scratch: a gap; :func:`campbell` reports the reasons); and the
+        number of values solved from scratch.
+
+    Raises
+    ------
+    ConfigError
+        Empty, non-finite or non-monotonic values, an unknown path, a band
+        max_frequency that is not finite and positive, check_every < 1.
+    NumericalError
+        No value could be solved.
     """
-    rows, solved, _ = _track(system, path, values, max_frequency, check_every)
+    rows, solved, _, _ = _track(system, path, values, max_frequency, check_every)
     return rows, solved
 
 
@@ -1507,22 +1523,32 @@ def _track(system, path, values, max_frequency, check_every):
     """:func:`track_roots`, and per value the damped ImpedanceModel built there (for reuse)."""
     from ..paths import set_parameter
 
-    values = np.asarray(values, dtype=float)
-    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
-        raise NumericalError(f"track_roots: values of {path} must be a non-empty 1-d array of finite numbers")
-    if int(check_every) < 1:
-        raise NumericalError(f"track_roots: check_every must be >= 1, got {check_every!r}")
-    check_every = int(check_every)
-    systems = [set_parameter(system, path, float(v)) for v in values]
+    values = _sweep_values(values, "track_roots", path)
+    check_every = _check_every(check_every, "track_roots")
+    try:
+        systems = [set_parameter(system, path, float(v)) for v in values]
+    except ConfigError:
+        raise
+    except (KeyError, ValueError, TypeError, IndexError, AttributeError) as err:
+        raise ConfigError("path", f"track_roots: cannot set {path!r}: {err}") from None
     if max_frequency is None:
         max_frequency = RootFinder(systems[-1]).max_frequency
+    max_frequency = _band(max_frequency, "track_roots")
     out = [None] * len(values)     # per value: (internal roots s, blocks, nutation index)
     models = [None] * len(values)  # per value: the damped model of its system
     solved = set()                 # values solved from scratch
 
+    gaps = {}                      # value index -> why it could not be solved
+
     def full(i):
-        finder = RootFinder(systems[i], max_frequency)
-        finder.solve()
+        """A full solve at value i; None (and a gap with its reason) where it fails."""
+        try:
+            finder = RootFinder(systems[i], max_frequency)
+            finder.solve()
+        except NumericalError as err:
+            gaps.setdefault(i, str(err))
+            return None
+        gaps.pop(i, None)
         solved.add(i)
         models[i] = finder.damped
         return finder
@@ -1569,23 +1595,35 @@ def _track(system, path, values, max_frequency, check_every):
     def rescan(lo, hi):
         """Values lo..hi-1 solved from scratch (merged with the continued roots; their nutation)."""
         for k in range(lo, hi):
-            if k not in solved:
-                out[k], _ = union(dict(full(k).found), out[k])
+            if k not in solved and out[k] is not None:
+                fk = full(k)
+                if fk is not None:
+                    out[k], _ = union(dict(fk.found), out[k])
+                else:
+                    gaps.pop(k, None)  # the continued roots stand
 
     def subset(found, idx):
         return {"s": found["s"][idx], "undamped": np.asarray(found["undamped"])[idx], "nutation": -1,
                 "blocks": [found["blocks"][j] for j in idx]}
 
-    finder = full(0)
-    out[0] = dict(finder.found)
-    tracker, last = _Tracker(finder, values[0]), 0
-    for i in range(1, len(values)):
+    tracker, last = None, -1
+    for i in range(len(values)):
+        if tracker is None:
+            # the start, or after a gap: from scratch
+            finder = full(i)
+            if finder is not None:
+                out[i] = dict(finder.found)
+                tracker, last = _Tracker(finder, values[i]), i
+            continue
         res = advance(tracker, values[i - 1], i, values[i])
         if not (i % check_every == 0 or i == len(values) - 1):
             if res is not None:
                 out[i] = state(tracker, res)
                 continue
             finder = full(i)
+            if finder is None:
+                tracker = None  # a gap: the sweep goes on from scratch at the next value
+                continue
             out[i] = dict(finder.found)
             # the nutation identified afresh, continued one value back: another root than the
             # continued nutation there means the identity changed branch in between (a veering
@@ -1616,6 +1654,14 @@ def _track(system, path, values, max_frequency, check_every):
         # a full solve: the union of the fresh roots and the continued ones (the scan can
         # miss a root of a tight cluster next to a pole that the continuation kept)
         finder = full(i)
+        if finder is None:
+            if res is None:
+                tracker = None
+            else:
+                # the checkpoint failed, the continued roots stand (not checked here)
+                gaps.pop(i, None)
+                out[i] = state(tracker, res)
+            continue
         fresh = dict(finder.found)
         merged, _ = union(fresh, state(tracker, res)) if res is not None else (fresh, [])
         out[i] = merged
@@ -1632,18 +1678,64 @@ def _track(system, path, values, max_frequency, check_every):
                 r = advance(back, values[j + 1], j, values[j]) if j not in solved else None
                 if r is None:
                     for k in range(j, last, -1):
-                        if k not in solved:
-                            out[k], _ = union(dict(full(k).found), out[k])
+                        if k not in solved and out[k] is not None:
+                            fk = full(k)
+                            if fk is not None:
+                                out[k], _ = union(dict(fk.found), out[k])
+                            else:
+                                gaps.pop(k, None)  # the continued roots stand
                     break
                 out[j], _ = union(out[j], state(back, r))
         previous, tracker, last = tracker, _Tracker(finder, values[i], found=merged), i
         if res is not None:
             tracker.adopt(previous)
+    if len(gaps) == len(values):
+        raise NumericalError(f"no value of {path} could be solved; at {values[0]:g}: {gaps[0]}")
     rows = []
     for o, sy in zip(out, systems):
+        if o is None:
+            rows.append(None)
+            continue
         roots = _roots_of(o["s"], o["nutation"], max_frequency)
         rows.append((roots, next(r for r in roots if r.kind == "nutation"), sy))
-    return rows, len(solved), models
+    gap_list = [{"value": float(values[i]), "reason": gaps[i]} for i in sorted(gaps)]
+    return rows, len(solved), models, gap_list
+
+
+def _sweep_values(values, who, path):
+    """The sweep's values as a 1-d float array; ConfigError (input) where they are unusable."""
+    try:
+        v = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(path, f"{who}: values must be numbers, got {values!r}") from None
+    if v.ndim != 1 or v.size == 0:
+        raise ConfigError(path, f"{who}: values must be a non-empty 1-d array, got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ConfigError(path, f"{who}: values must be finite, got {v[~np.isfinite(v)][:3].tolist()}")
+    d = np.diff(v)
+    if v.size > 1 and not (np.all(d > 0) or np.all(d < 0)):
+        raise ConfigError(path, f"{who}: values must be strictly monotonic (a sweep in one direction)")
+    return v
+
+
+def _check_every(check_every, who):
+    try:
+        k = int(check_every)
+    except (TypeError, ValueError):
+        raise ConfigError("check_every", f"{who}: must be an integer >= 1, got {check_every!r}") from None
+    if k < 1 or k != check_every:
+        raise ConfigError("check_every", f"{who}: must be an integer >= 1, got {check_every!r}")
+    return k
+
+
+def _band(max_frequency, who):
+    try:
+        w = float(max_frequency)
+    except (TypeError, ValueError):
+        raise ConfigError("max_frequency", f"{who}: must be a number, got {max_frequency!r}") from None
+    if not np.isfinite(w) or w <= 0:
+        raise ConfigError("max_frequency", f"{who}: must be finite and > 0 rad/s, got {max_frequency!r}")
+    return w
 
 
 
@@ -1672,17 +1764,21 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
     """
     from ..paths import set_parameter
 
-    speeds = np.asarray(spin_rates, dtype=float)
-    if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds)) or np.any(speeds <= 0):
-        raise NumericalError("campbell: spin rates must be a non-empty 1-d array of positive values")
-    if int(check_every) < 1:
-        raise NumericalError(f"campbell: check_every must be >= 1, got {check_every!r}")
+    speeds = _sweep_values(spin_rates, "campbell", "spin_rate")
+    if np.any(speeds <= 0):
+        raise ConfigError("spin_rate", "campbell: spin rates must be > 0 rad/s")
+    check_every = _check_every(check_every, "campbell")
     if max_frequency is None:
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
-    rows, full_solves, models = _track(system, "spin_rate", speeds, max_frequency, int(check_every))
-    nutation = []
-    for (roots, nut, sy), model in zip(rows, models):
+    max_frequency = _band(max_frequency, "campbell")
+    rows, full_solves, models, gaps = _track(system, "spin_rate", speeds, max_frequency, check_every)
+    nutation, kept = [], []
+    for k, (row, model) in enumerate(zip(rows, models)):
+        if row is None:
+            continue
+        roots, nut, sy = row
+        kept.append(k)
         nutation.append(NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
                                      direction=nutation_direction(nut.s, model or ImpedanceModel(sy))))
-    return CampbellResult(spin_rates=speeds, roots=[r for r, _, _ in rows], nutation=nutation,
-                          full_solves=full_solves)
+    return CampbellResult(spin_rates=speeds[kept], roots=[rows[k][0] for k in kept], nutation=nutation,
+                          full_solves=full_solves, gaps=gaps)
