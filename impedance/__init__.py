@@ -18,16 +18,17 @@ Public API (SI units; see each docstring):
 - :func:`campbell` (system, spin_rates) -> :class:`CampbellResult` (with ``.plot()``),
   roots continued across spin rates with periodic full solves
 - :func:`track_roots` (system, path, values) -> roots along any parameter path
+- :func:`nutation` (system) -> :class:`NutationMode`: the nutation root alone
 - :class:`ImpedanceModel`: the same, reusing the rod solvers
 """
 
 from .limits import LimitResult, critical_values
 from .model import ImpedanceModel, StabilityResult, impedance_matrix, margin_matrix, stability
 from .roots import (CampbellResult, FrequencyResult, NutationMode, Root, campbell, decoupled_frequencies,
-                    natural_frequencies, track_roots)
+                    natural_frequencies, nutation, track_roots)
 
 __all__ = [
     "ImpedanceModel", "impedance_matrix", "margin_matrix", "stability", "StabilityResult",
     "natural_frequencies", "decoupled_frequencies", "FrequencyResult", "NutationMode", "Root",
-    "critical_values", "LimitResult", "campbell", "CampbellResult", "track_roots",
+    "critical_values", "LimitResult", "campbell", "CampbellResult", "track_roots", "nutation",
 ]

@@ -1014,6 +1014,64 @@ class RootFinder:
                                max_frequency=self.max_frequency, growing_rod_modes=growing)
 
 
+def nutation(system) -> NutationMode:
+    """The nutation root alone (identified as in :func:`natural_frequencies`), refined to 1e-12.
+
+    DERIVATION.md, "The nutation mode on both sides of the limit": the root
+    continued from the rigid composite's nutation in the elastic scale,
+    refined on the undamped det A, then continued in damping; beyond the
+    limit (K not positive definite) or with a supercritical axial rod the
+    root nearest the quasi-static estimate is a second candidate, and the
+    rule of :func:`spinstab.nutation.identify` decides between them. Where
+    neither candidate is of the kind the rule asks for (e.g. the growing
+    hub mode is neither), the full solve decides (:func:`natural_frequencies`).
+
+    Parameters
+    ----------
+    system : System
+
+    Returns
+    -------
+    NutationMode
+        Frequency (rad/s, body frame, >= 0), growth rate (1/s), direction.
+    """
+    finder = RootFinder(system)
+    st = stability(system, model=finder.undamped)
+    D = _plain(CharacteristicFunction(finder.undamped))
+    cands = []
+    try:
+        cont = finder.nutation_root()
+        ref, ok = _secant(D, cont, cont * (1 + 1e-6) + 1e-9j * finder.W, tol=1e-13)
+        if ok:
+            cands.append(complex(abs(ref.real), abs(ref.imag)))
+    except NumericalError:
+        pass
+    special = st.margin <= 0.0 or bool(st.supercritical_rods)
+    est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, finder.W)
+    if special and abs(est) > 0:
+        start = complex(abs(est.real), abs(est.imag))
+        ref, ok = _secant(D, start, start * (1 + 1e-3) + 1e-6j * finder.W, tol=1e-13,
+                          bound=2.0 * finder.max_frequency)
+        if ok and all(abs(ref - c) > 1e-7 * abs(c) for c in cands):
+            cands.append(complex(abs(ref.real), abs(ref.imag)))
+    if not cands:
+        return natural_frequencies(system).nutation
+    undamped = np.array(cands, dtype=complex)
+    block = next(b for b in finder.blocks if 0 in b)
+    s_all, ok = finder.continue_in_damping(undamped, [block] * undamped.size)
+    if not np.all(ok):
+        return natural_frequencies(system).nutation
+    ident, _ = finder.identify_nutation(undamped, s_all, 0)
+    chosen_grows = (s_all[ident.index].real > 1e-10 * finder.W if finder.damped_any
+                    else bool(finder.would_grow(undamped[[ident.index]])[0]) if special else False)
+    if special and chosen_grows != (st.margin <= 0.0):
+        return natural_frequencies(system).nutation
+    x = s_all[ident.index]
+    x = complex(x.real, abs(x.imag))
+    return NutationMode(frequency=float(x.imag), growth_rate=float(x.real),
+                        direction=nutation_direction(x, finder.damped))
+
+
 def natural_frequencies(system, max_frequency: float | None = None) -> FrequencyResult:
     """Roots of det A(s) = 0 with Im s in [0, max_frequency] (rad/s), the nutation mode, the poles.
 
