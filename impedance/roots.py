@@ -28,11 +28,15 @@ Algorithm:
 2. Damped system: every undamped root is continued in the damping scale
    0 -> 1 by secant iterations on D in the complex plane (a secant step
    approximates Newton's on log D, which is repelled by poles).
-3. The nutation mode is the root continued from the rigid-body nutation of
-   the rigid composite as the rods' elastic parts are switched on (scale
-   0 -> 1, poles fixed; steps that jump or land on a mode without transverse
-   hub rotation are refused and halved); if that fails, the root with the
-   largest hub participation (:meth:`RootFinder.participation`).
+3. The nutation mode (DERIVATION.md, "The nutation mode on both sides of the
+   limit"; the rule in :mod:`spinstab.nutation`): below the limit the root
+   continued from the rigid-body nutation of the rigid composite as the rods'
+   elastic parts are switched on (scale 0 -> 1, poles fixed; steps that jump
+   or land on a mode without transverse hub rotation are refused and
+   halved); beyond it (K not positive definite) the hub mode that grows
+   (damped) or would grow under a small damping on every rod (undamped), the
+   one nearest the quasi-static estimate. Growing modes of supercritical
+   axial rods are named in ``FrequencyResult.growing_rod_modes``.
 
 Along a parameter (:func:`campbell`, :func:`track_roots`) the roots are
 continued from one value to the next (Newton starts from extrapolated slopes,
