@@ -81,6 +81,9 @@ def _cmd_frequencies(args):
     n = out["nutation"]
     print(f"nutation: {num(n['frequency'], '.10g')} rad/s, growth rate {num(n['growth_rate'], '.4e')} 1/s"
           + (f", {n['direction']}" if "direction" in n else ""))
+    if n.get("in_band") is False:
+        print(f"  (the nutation lies above the band asked for, 0..{out['max_frequency']:g} rad/s: "
+              "not among the roots listed)")
     if n.get("ambiguous"):
         print("  ambiguous (a veering with a rod mode); candidates: "
               + ", ".join(f"{c[1]:.8g} rad/s (growth {c[0]:.3e})" for c in n.get("candidates", [])))

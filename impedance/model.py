@@ -170,7 +170,14 @@ class ImpedanceModel:
         if elastic_scale != 0.0:
             p = s / self.W
             for solver, C in self._radial_groups:
-                A = A + elastic_scale * apply_coefficients(C, solver.z_integrals(p), p)
+                try:
+                    Z = solver.z_integrals(p)
+                except NumericalError as err:
+                    rods = [fr.index for kind, fr, sv, _, _ in self._rods if sv is solver]
+                    sm = complex(np.ravel(s)[np.argmax(np.abs(np.ravel(s)))]) if np.size(s) else 0j
+                    raise NumericalError(f"rod{'s' if len(rods) > 1 else ''} {', '.join(map(str, rods))}, "
+                                         f"evaluating A at s = {sm:.4g} rad/s: {err}") from None
+                A = A + elastic_scale * apply_coefficients(C, Z, p)
             for fr, mass, n, mean_sign in self._axial:
                 A = A + (elastic_scale * n) * self._axial_impedance(fr, mass, s, mean_sign)
         return A
@@ -194,7 +201,14 @@ class ImpedanceModel:
         A0 = self.matrix(0.0)
         # A(0) is real (s = 0 is on the real axis); its imaginary part is round-off, which
         # grows with |A| next to a supercritical axial rod's pole: judged against |A(0)|
-        if np.abs(A0.imag).max() > 1e-6 * np.abs(A0).max():
+        if np.abs(A0.imag).max() > 1e-6 * np.abs(A0).max() or not np.all(np.isfinite(A0)):
+            at_limit = [i for i, d in axial_subcriticality(self.system).items() if abs(d) < 1e-6]
+            if at_limit:
+                raise NumericalError(
+                    f"axial rod{'s' if len(at_limit) > 1 else ''} {', '.join(map(str, at_limit))} "
+                    "at its static stability limit (spin rate equal to its first bending frequency, "
+                    "tip mass included): its static deflection, and so K, is unbounded; change the spin "
+                    "rate or the rod's stiffness slightly")
             raise NumericalError(f"A(0) is not real: imaginary part {np.abs(A0.imag).max():.3g} "
                                  f"against entries up to {np.abs(A0).max():.3g}")
         A0 = A0.real

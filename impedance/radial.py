@@ -221,14 +221,11 @@ class RadialRodSolver:
         test = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))]) if pmax > 0 else np.zeros(1)
         n = self._n_guess
         prev = np.inf
+        history = []
         while True:
             a, g = self._solve_n(n, test, shift)
             if 2 * n > MAX_COEFFICIENTS:
-                raise NumericalError(
-                    f"radial rod not resolved with {n} Chebyshev coefficients (eps = {self.epsilon:.3g}, "
-                    f"rho = {self.rho:g}, |s/W| up to {pmax:.3g}): the root boundary layer "
-                    "(width ~ sqrt(eps)) or the frequency is beyond the resolved range. "
-                    f"eps >= {MIN_EPSILON:g} is supported")
+                raise NumericalError(self._unresolved(n, pmax, history))
             a2, g2 = self._solve_n(2 * n, test, shift)
             z1, z2 = g @ a, g2 @ a2  # (len(test), 2 functionals, 2 solutions)
             # relative to |Z|, but never finer than the rigid-rod scale 1/(1 + |s/W|^2): for a
@@ -237,6 +234,7 @@ class RadialRodSolver:
             # not chased
             zscale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(test) ** 2))[:, None, None]
             diff = float(np.max(np.abs(z1 - z2) / zscale))
+            history.append((n, diff))
             # converged, or at the round-off floor (no longer decreasing, below ROUNDOFF_FLOOR)
             if diff <= TAIL_TOLERANCE or (diff <= ROUNDOFF_FLOOR and diff > 0.3 * prev):
                 self._verified.setdefault(key, []).append((pmax, n))
@@ -249,6 +247,29 @@ class RadialRodSolver:
             # next candidate 1.5 n: the solve cost grows like n^3, so the count found stays
             # within 1.5x of the smallest that verifies
             n, prev = _round4(1.5 * n), diff
+
+    def _unresolved(self, n, pmax, history) -> str:
+        """The message of a rod that n coefficients do not resolve, naming the likely cause."""
+        diffs = [d for _, d in history]
+        where = (f"radial rod not resolved with {n} Chebyshev coefficients at |s/W| up to {pmax:.3g} "
+                 f"(eps = {self.epsilon:.3g}, rho = r/l = {self.rho:.3g}, tip mass ratio m/(mu l) = "
+                 f"{self.beta:.3g}); n vs 2n differ by " + ", ".join(f"{d:.1e}" for d in diffs[-3:]))
+        stalled = len(diffs) >= 2 and diffs[-1] > 0.3 * min(diffs[:-1])
+        if self.rho > 1e3:
+            cause = (f"the rod is {self.rho:.3g} times shorter than its root radius: too short to model as "
+                     "an elastic rod (leave it out or count it into the hub's inertia)")
+        elif stalled and self.beta > 10:
+            cause = (f"round-off: the tip mass is {self.beta:.3g} times the rod's own mass, so the rod's "
+                     "own contribution drowns in the tip mass's (the discretisation no longer converges)")
+        elif stalled:
+            cause = "round-off: the n and 2n results stopped converging (ill-conditioned rod parameters)"
+        elif self.epsilon < 1e-3 and pmax <= 64:
+            cause = (f"the root boundary layer (width ~ sqrt(eps) = {np.sqrt(self.epsilon):.2g} of the length) "
+                     f"is too thin; eps >= {MIN_EPSILON:g} is supported")
+        else:
+            cause = (f"the frequency asked for (|s| up to {pmax:.3g} W) is beyond the range this rod "
+                     "resolves; ask for a narrower band")
+        return f"{where}: {cause}"
 
     def _solve(self, p, shift):
         """Coefficients (len(p), n, 2) of y*, y** for one plane, and n."""

@@ -72,15 +72,21 @@ class NutationMode:
 
     frequency: float
     growth_rate: float
-    direction: str  # "prograde" (with the spin), "retrograde", or "divergent" (real root)
+    #: "prograde" (with the spin), "retrograde", "divergent" (real root), or "neutral"
+    #: (zero frequency: a rigid craft with K = 0, e.g. a bare hub with I1 = I2 = I3)
+    direction: str
     #: another root could carry the name as well (a veering with a rod mode)
     ambiguous: bool = False
     #: the roots it is ambiguous with, as [Re s, Im s] (the chosen one first); empty if unambiguous
     candidates: list = field(default_factory=list)
+    #: False where the nutation lies above the band asked for (it is then not among the roots)
+    in_band: bool = True
 
     def to_dict(self) -> dict:
         d = {"frequency": self.frequency, "growth_rate": self.growth_rate, "direction": self.direction,
              "ambiguous": bool(self.ambiguous)}
+        if not self.in_band:
+            d["in_band"] = False
         if self.ambiguous:
             d["candidates"] = [[float(c[0]), float(c[1])] for c in self.candidates]
         return d
@@ -966,6 +972,8 @@ class RootFinder:
         The single place where a full solve's roots become a :class:`FrequencyResult`
         (:meth:`result`).
         """
+        if not self.system.rods:
+            return self._solve_rigid()
         undamped = np.array(self.undamped_roots(), dtype=complex)
         # the root continued from the rigid-body nutation as the rods' elastic parts are
         # switched on (the nutation below the limit); appended if the scan lacks it
@@ -997,6 +1005,23 @@ class RootFinder:
         ident, st = self.identify_nutation(undamped, s_all, i_cont)
         return self.result(undamped, s_all, ident, st)
 
+    def _solve_rigid(self) -> FrequencyResult:
+        """A craft without rods: its one root is the rigid nutation (closed form)."""
+        s0 = self.rigid_nutation_frequency()
+        s0 = complex(abs(s0.real), abs(s0.imag))
+        st = stability(self.system, model=self.undamped)
+        self.root_blocks = [next(b for b in self.blocks if 0 in b)]
+        if abs(s0) <= 1e-12 * self.W:
+            # K = 0 (e.g. a bare hub with I1 = I2 = I3): every axis is a steady spin axis
+            self.found = {"s": np.array([0j]), "undamped": np.array([0j]), "blocks": list(self.root_blocks),
+                          "nutation": 0}
+            mode = NutationMode(frequency=0.0, growth_rate=0.0, direction="neutral",
+                                in_band=True)
+            return FrequencyResult(roots=[Root(0j, "nutation")], nutation=mode, decoupled=self.decoupled,
+                                   max_frequency=self.max_frequency)
+        ident = _nut.Identification(index=0, candidates=[0])
+        return self.result(np.array([s0]), np.array([s0]), ident, st)
+
     def result(self, undamped, s_all, ident, st) -> FrequencyResult:
         """The FrequencyResult of a full solve (roots, nutation, decoupled frequencies)."""
         i_nut = ident.index
@@ -1005,11 +1030,15 @@ class RootFinder:
         result = [Root(complex(x.real, abs(x.imag)), "nutation" if i == i_nut else "rod")
                   for i, x in enumerate(s_all)]
         nut = result[i_nut]
+        in_band = nut.frequency <= self.max_frequency * (1 + 1e-12)
+        # the band is respected: the nutation, if above it, is reported (marked) but not listed
+        result = [r for r in result if r.frequency <= self.max_frequency * (1 + 1e-12)]
         result.sort(key=lambda r: (r.s.imag, r.s.real))
         cands = [[float(s_all[k].real), float(abs(s_all[k].imag))] for k in ident.candidates]
         mode = NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
                             direction=nutation_direction(nut.s, self.damped),
-                            ambiguous=ident.ambiguous, candidates=cands if ident.ambiguous else [])
+                            ambiguous=ident.ambiguous, candidates=cands if ident.ambiguous else [],
+                            in_band=bool(in_band))
         growing = []
         if st.supercritical_rods:
             growing = [{"s": [float(s_all[k].real), float(abs(s_all[k].imag))],
@@ -1039,7 +1068,14 @@ def nutation(system) -> NutationMode:
     NutationMode
         Frequency (rad/s, body frame, >= 0), growth rate (1/s), direction.
     """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return _nutation(system)
+
+
+def _nutation(system) -> NutationMode:
     finder = RootFinder(system)
+    if not system.rods:
+        return finder.solve().nutation
     st = stability(system, model=finder.undamped)
     D = _plain(CharacteristicFunction(finder.undamped))
     cands = []
@@ -1092,7 +1128,12 @@ def natural_frequencies(system, max_frequency: float | None = None) -> Frequency
         rate, negative when damped), ``nutation`` (frequency, growth rate,
         direction) and ``decoupled`` (the poles, per rod and plane).
     """
-    return RootFinder(system, max_frequency).solve()
+    if max_frequency is not None:
+        max_frequency = _band(max_frequency, "natural_frequencies")
+    # non-finite values (a trial point on a pole) are handled where they arise (the secant
+    # skips them, the scans test them): no floating-point warnings reach the user
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return RootFinder(system, max_frequency).solve()
 
 
 @dataclass
@@ -1577,7 +1618,8 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
     NumericalError
         No value could be solved.
     """
-    rows, solved, _, _ = _track(system, path, values, max_frequency, check_every)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        rows, solved, _, _ = _track(system, path, values, max_frequency, check_every)
     return rows, solved
 
 
@@ -1833,7 +1875,8 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
     if max_frequency is None:
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
     max_frequency = _band(max_frequency, "campbell")
-    rows, full_solves, models, gaps = _track(system, "spin_rate", speeds, max_frequency, check_every)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        rows, full_solves, models, gaps = _track(system, "spin_rate", speeds, max_frequency, check_every)
     nutation, kept = [], []
     for k, (row, model) in enumerate(zip(rows, models)):
         if row is None:
