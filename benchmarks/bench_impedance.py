@@ -2,7 +2,9 @@
 
 Run:  OMP_NUM_THREADS=1 python benchmarks/bench_impedance.py [--repeat 7]
 
-Prints the median (and min) of repeated runs of: a margin evaluation (<= 5 ms),
+Prints the median (and min) of repeated runs of: a margin evaluation (<= 5 ms), the nutation
+root alone (<= 5 ms; and its time against the N = 8 modal model's on every bundled example,
+ratio >= 5), SciSpin-1's 100-speed Campbell sweep over 0.3-2 rad/s (<= 2 s),
 the critical spin rate to 1e-10 (<= 50 ms), the roots in the default band (7) and the
 three lowest (band to 5% above the third; <= 50 ms), a 100-speed Campbell sweep (<= 1 s; continued, and
 for reference every speed from scratch), and rotating-cantilever frequencies to 1e-9
@@ -24,7 +26,8 @@ os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 import numpy as np  # noqa: E402
 
 from spinstab import Body, Rod, System, set_parameter  # noqa: E402
-from spinstab.impedance import ImpedanceModel, campbell, critical_values, natural_frequencies  # noqa: E402
+from spinstab.impedance import ImpedanceModel, campbell, critical_values, natural_frequencies, nutation  # noqa: E402
+from spinstab.modal import ModalModel  # noqa: E402
 from spinstab.impedance.radial import RadialRodSolver  # noqa: E402
 from spinstab.literature import ROTATING_CANTILEVER_TABLE  # noqa: E402
 
@@ -36,6 +39,14 @@ def six_rod_craft() -> System:
     rods = tuple(Rod("radial", azimuth_deg=a, **radial) for a in (0.0, 90.0, 180.0, 270.0)) + (
         Rod("axial", root=0.6, direction="+3", **axial), Rod("axial", root=-0.6, direction="-3", **axial))
     return System(spin_rate=1.5, body=Body(300.0, (250.0, 260.0, 230.0)), rods=rods, name="six-rod craft")
+
+
+def scispin() -> System:
+    """SciSpin-1 (issue 11): four 20 m wire-like radial booms with probes (eps 2.5e-4 at 1 rad/s), an axial boom."""
+    radial = dict(length=20.0, mass_per_length=0.05, bending_stiffness=2.0, root=1.0, tip_mass=0.3)
+    rods = tuple(Rod("radial", azimuth_deg=a, **radial) for a in (0.0, 180.0, 90.0, 270.0))
+    rods += (Rod("axial", 4.0, 0.8, 300.0, root=0.9, direction="+3", tip_mass=1.5),)
+    return System(spin_rate=1.0, body=Body(450.0, (380.0, 380.0, 420.0)), rods=rods, name="SciSpin-1")
 
 
 def reference_workload(repeat=5):
@@ -95,6 +106,14 @@ def main():
     med1, mn1, scratch = timeit(lambda: campbell(system, speeds, check_every=1), 1)
     rows.append(("100-speed Campbell sweep, every speed from scratch", med1, mn1, None))
 
+    med, mn, nut = timeit(lambda: nutation(system), args.repeat)
+    rows.append(("nutation root alone, impedance.nutation()", med, mn, 5e-3))
+    sci = scispin()
+    sci_speeds = np.linspace(0.3, 2.0, 100)
+    med, mn, sc = timeit(lambda: campbell(sci, sci_speeds, max_frequency=3.0), 1)
+    rows.append((f"SciSpin-1 100-speed Campbell 0.3-2 ({sc.full_solves} full, {len(sc.gaps)} gaps)",
+                 med, mn, 2.0))
+
     def cantilever():
         out = []
         for lam in (1.0, 4.0, 12.0):
@@ -122,7 +141,28 @@ def main():
     print(f"Campbell: {sum(map(len, camp.roots))} roots continued, {sum(map(len, scratch.roots))} from scratch; "
           f"from-scratch roots not in the continued sweep: {missing}; nutation: max difference {nut:.1e} rad/s, "
           f"directions {'equal' if [a.direction for a in camp.nutation] == [b.direction for b in scratch.nutation] else 'DIFFER'}")
+    nutation_ratios(system, args.repeat)
     rotating_cantilever_comparison(args.repeat)
+
+
+def nutation_ratios(system, repeat):
+    """impedance.nutation() against ModalModel(modes=8, basis="rotating").nutation(), side by side."""
+    import glob
+
+    from spinstab import load_system
+
+    here = os.path.dirname(os.path.abspath(__file__))
+    crafts = [("six-rod craft", system)] + [
+        (os.path.basename(f), load_system(f)) for f in sorted(glob.glob(os.path.join(here, "..", "examples", "*.toml")))]
+    print()
+    print("nutation root alone: impedance.nutation(system) vs ModalModel(system, 8, 'rotating').nutation() "
+          "(median; issue target: ratio >= 5)")
+    print(f"{'craft':36s} {'exact [ms]':>11s} {'modal N=8 [ms]':>15s} {'ratio':>7s} {'|s_exact - s_modal|':>20s}")
+    for name, sy in crafts:
+        te, _, ne = timeit(lambda: nutation(sy), repeat)
+        tm, _, nm = timeit(lambda: ModalModel(sy, modes=8, basis="rotating").nutation(compare_plain=False), repeat)
+        d = abs(complex(ne.growth_rate, ne.frequency) - complex(nm.growth_rate or 0.0, nm.frequency))
+        print(f"{name:36s} {1e3 * te:11.2f} {1e3 * tm:15.2f} {tm / te:7.2f} {d:20.2e}")
 
 
 #: The literature table (spinstab.literature) at the speeds benchmarked.

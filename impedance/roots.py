@@ -1197,6 +1197,9 @@ class CampbellResult:
         return fig
 
 
+_DEBUG = None
+
+
 class _Tracker:
     """Roots of det A followed along a parameter path by continuation (see :func:`campbell`).
 
@@ -1428,9 +1431,13 @@ class _Tracker:
         d[d <= 1e-8 * np.abs(pred)[:, None]] = np.inf
         sep = np.minimum(d.min(axis=1, initial=np.inf), np.abs(pred))
         moved = np.abs(s - pred) > 0.25 * sep
+        if moved.any():
+            moved &= ~self._moved_alike(s, pred, poles, d, sep)
         close = live & (np.abs(np.abs(s)[:, None] - poles[None, :]) < 0.02 * np.abs(s)[:, None])
         for j in np.nonzero((moved | close.any(axis=1)) & ~bad)[0]:
             if moved[j]:
+                if _DEBUG is not None:
+                    _DEBUG.append((x, j, pred[j], s[j], sep[j]))
                 if not lenient:
                     return None
                 bad[j] = True
@@ -1447,6 +1454,40 @@ class _Tracker:
         if not keep.all():
             self._drop(~keep)
         return self.history[-1][1], self.nutation
+
+    def _moved_alike(self, s, pred, poles, d, sep):
+        """Roots whose difference to their nearest neighbour changed by < a quarter of their separation.
+
+        A root next to a pole (or another root of its block) that moves along with
+        it (cable-like rods: every frequency scales with W) drifts by more than a
+        quarter of its separation per step from a poor prediction (the first step
+        after a full solve is predicted constant) without any risk: a jump to the
+        neighbour, or across it, changes the difference by about the separation.
+        So such a move is accepted when the difference to the binding neighbour
+        (same mirror image) changed by less than a quarter of the separation
+        since the last value. (DERIVATION.md, "Root finding": along a parameter.)
+        """
+        n = s.size
+        out = np.zeros(n, dtype=bool)
+        old_s, old_poles = self.history[-1][1], self.history[-1][3]
+        if old_s.shape != s.shape or np.shape(old_poles) != np.shape(poles):
+            return out
+        k = np.argmin(d, axis=1)
+        for j in range(n):
+            if not np.isfinite(sep[j]) or sep[j] >= abs(pred[j]):
+                continue
+            kj = int(k[j])
+            if kj < n:
+                # the mirror image of root kj nearest root j at the prediction
+                forms = (lambda z: z, np.conj, lambda z: -z, lambda z: -np.conj(z))
+                fm = min(forms, key=lambda f: abs(f(pred[kj]) - pred[j]))
+                new_d, old_d = s[j] - fm(s[kj]), old_s[j] - fm(old_s[kj])
+            else:
+                q = kj - n
+                sgn = 1.0 if abs(1j * poles[q] - pred[j]) <= abs(-1j * poles[q] - pred[j]) else -1.0
+                new_d, old_d = s[j] - sgn * 1j * poles[q], old_s[j] - sgn * 1j * old_poles[q]
+            out[j] = abs(new_d - old_d) <= 0.25 * sep[j]
+        return out
 
     def _origin_pair(self, dets, j, pred, poles, W, m=16):
         """Root j predicted from the zeros of D next to the origin (None where that does not apply).
