@@ -824,7 +824,7 @@ class ModalModel:
         # limit the continued root; beyond it (or with a supercritical rod) the hub mode that
         # grows with internal damping (undamped: that would grow under a small damping)
         st = self.stability()
-        if st.margin <= 0.0 or st.supercritical_rods:
+        if self.n:
             from dataclasses import replace as _replace
             from spinstab import nutation as _nut
             ev, V = self.nontrivial_poles()
@@ -832,6 +832,8 @@ class ModalModel:
             tol = 1e-9 * max(W, 1.0) + 1e-13 * float(np.max(np.abs(ev)))
             if any(r.damping > 0 for r in self.system.rods):
                 growing = ev.real > tol
+            elif st.margin > 0.0 and not st.supercritical_rods:
+                growing = np.zeros(ev.size, dtype=bool)  # every mode of positive energy
             else:
                 tau = 1e-5 / W
                 test = ModalModel(_replace(self.system, rods=tuple(_replace(r, damping=tau)

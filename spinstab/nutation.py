@@ -37,7 +37,10 @@ class Identification:
     ambiguous : bool
         True where another candidate root of the same kind (growing or not)
         lies within 10% of the chosen one with at least half its hub share
-        (a veering with a rod mode): either could carry the name.
+        (a veering with a rod mode): either could carry the name; also where
+        the root continued from the rigid body had less than half the hub
+        share of the best candidate and was overruled (it slipped to a rod
+        branch at a veering).
     candidates : list of int
         Indices of the chosen root and of the roots it is ambiguous with.
     growing_other : list of int
@@ -113,6 +116,14 @@ def identify(s, share, growing, unstable: bool, continued: int | None = None,
     if not pool:
         # nothing of the expected kind (e.g. a band too narrow): the continued root, else all
         pool = [continued] if continued is not None else cands
+    best = max(share[k] for k in pool)
+    override = None
+    if continued is not None and continued in pool and not unstable and share[continued] < 0.5 * best:
+        # the homotopy ended on a mode the hub barely takes part in while a mode of at least
+        # twice its hub share is there: it slipped to a rod branch at a veering; the strong
+        # hub modes decide (nearest the estimate), and the result is marked ambiguous
+        override = continued
+        pool = [k for k in pool if share[k] >= 0.5 * best]
     if continued is not None and continued in pool and not unstable:
         i = continued
     elif estimate is not None:
@@ -125,6 +136,8 @@ def identify(s, share, growing, unstable: bool, continued: int | None = None,
     scale = max(abs(s[i]), 1e-300)
     close = [k for k in pool if k != i and abs(s[k] - s[i]) <= VEERING * scale
              and share[k] >= 0.5 * share[i]]
+    if override is not None and override not in close:
+        close.append(override)
     others = [k for k in range(n) if growing[k] and k != i]
     return Identification(index=int(i), ambiguous=bool(close), candidates=[int(i)] + [int(k) for k in close],
                           growing_other=[int(k) for k in others])
