@@ -195,3 +195,25 @@ BATTERY = [(eps, tip, axial, rotor, damped, oblate)
 @pytest.mark.parametrize("params", BATTERY)
 def test_nutation_identity_and_roots_against_converged_modal_battery(params):
     check_craft(battery_craft(*params), modes=32)
+
+
+# -- the nutation root alone (spinstab.impedance.nutation) ----------------------------------------
+
+def _examples():
+    from conftest import EXAMPLES
+    from spinstab import load_system
+
+    return [(p.stem, load_system(p)) for p in sorted(EXAMPLES.glob("*.toml"))]
+
+
+@pytest.mark.parametrize("name, system", _examples() + [
+    ("scispin_damped_2", scispin(2.0, damping=0.05)), ("scispin_1", scispin(1.0)),
+    ("scispin_2", scispin(2.0)), ("supercritical", supercritical_craft())])
+def test_nutation_alone_is_the_full_solves_nutation_to_1e12(name, system):
+    from spinstab.impedance import nutation
+
+    alone = nutation(system)
+    full = natural_frequencies(system).nutation
+    assert alone.direction == full.direction
+    a, b = complex(alone.growth_rate, alone.frequency), complex(full.growth_rate, full.frequency)
+    assert abs(a - b) <= 1e-12 * max(abs(b), 1e-3)
