@@ -23,12 +23,12 @@ Public API (SI units; see each docstring):
 """
 
 from .limits import LimitResult, critical_values
-from .model import ImpedanceModel, StabilityResult, impedance_matrix, margin_matrix, stability
+from .model import ImpedanceModel, ImpedanceRod, StabilityResult, impedance_matrix, margin_matrix, stability
 from .roots import (CampbellResult, FrequencyResult, NutationMode, Root, campbell, decoupled_frequencies,
                     natural_frequencies, nutation, track_roots)
 
 __all__ = [
-    "ImpedanceModel", "impedance_matrix", "margin_matrix", "stability", "StabilityResult",
+    "ImpedanceModel", "ImpedanceRod", "impedance_matrix", "margin_matrix", "stability", "StabilityResult",
     "natural_frequencies", "decoupled_frequencies", "FrequencyResult", "NutationMode", "Root",
     "critical_values", "LimitResult", "campbell", "CampbellResult", "track_roots", "nutation",
 ]

@@ -16,6 +16,7 @@ and eq. 20a).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -82,6 +83,30 @@ def azimuth_transform(phi: float) -> np.ndarray:
     return T
 
 
+class ImpedanceRod(NamedTuple):
+    """One rod of an :class:`ImpedanceModel` (a named record; unpacks as before).
+
+    Attributes
+    ----------
+    kind : str
+        "radial" or "axial".
+    frame : RodFrame
+        The rod in the body frame (index, eps, rho, tip mass ratio, ...).
+    solver : RadialRodSolver or None
+        The spectral solver of a radial rod (shared by equal rods); None for axial rods.
+    mass : float
+        Rod plus tip mass, kg.
+    transform : ndarray, shape (6, 6), or None
+        Radial rods: eq. 21's azimuth transformation; None for axial rods.
+    """
+
+    kind: str
+    frame: object
+    solver: object
+    mass: float
+    transform: object
+
+
 class ImpedanceModel:
     """Kulla's exact model of one :class:`~spinstab.system.System`.
 
@@ -110,9 +135,9 @@ class ImpedanceModel:
                 key = (fr.epsilon, fr.rho, fr.tip_mass_ratio, rod.damping * self.damping_scale * self.W)
                 if key not in solvers:
                     solvers[key] = RadialRodSolver(*key)
-                self._rods.append(("radial", fr, solvers[key], mass, azimuth_transform(fr.phi)))
+                self._rods.append(ImpedanceRod("radial", fr, solvers[key], mass, azimuth_transform(fr.phi)))
             else:
-                self._rods.append(("axial", fr, None, mass, None))
+                self._rods.append(ImpedanceRod("axial", fr, None, mass, None))
         # A_rig + A_rot = A0 + s A1; the radial rods of one solver summed into one
         # coefficient tensor of eq. 18 (rotated by eq. 21): one product per evaluation
         self._A0 = rigid_impedance(self.system, 0.0).real + rotor_impedance(system)
@@ -181,6 +206,11 @@ class ImpedanceModel:
             for fr, mass, n, mean_sign in self._axial:
                 A = A + (elastic_scale * n) * self._axial_impedance(fr, mass, s, mean_sign)
         return A
+
+    @property
+    def rods(self) -> tuple:
+        """The rods as :class:`ImpedanceRod` records, in the system's rod order."""
+        return tuple(self._rods)
 
     def active(self, s, elastic_scale: float = 1.0) -> np.ndarray:
         """A(s) on the active degrees of freedom (6 free, 3 fixed translation)."""

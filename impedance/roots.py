@@ -132,7 +132,7 @@ def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None =
     W = system.spin_rate
     out = []
     model = model or ImpedanceModel(system, damping_scale=0.0)
-    for kind, fr, solver, _, _ in model._rods:
+    for kind, fr, solver, _, _ in model.rods:
         if kind == RADIAL:
             for plane in ("meridian", "equatorial"):
                 out.append({"rod": fr.index, "plane": plane,
@@ -614,9 +614,9 @@ class RootFinder:
     # -- continuation ----------------------------------------------------------------------
 
     def _pole_table(self):
-        """(undamped frequency, rod index in model._rods, plane) of every decoupled frequency."""
+        """(undamped frequency, rod index in model.rods, plane) of every decoupled frequency."""
         table = []
-        for entry, (rod_i, _) in zip(self._decoupled_by_rod(), enumerate(self.damped._rods)):
+        for entry, (rod_i, _) in zip(self._decoupled_by_rod(), enumerate(self.damped.rods)):
             for plane, freqs in entry:
                 table += [(f, rod_i, plane) for f in freqs]
         return table
@@ -626,7 +626,7 @@ class RootFinder:
         key = (wp, rod_i, plane)
         if key in self._damped_pole_cache:
             return self._damped_pole_cache[key]
-        kind, fr, solver, _, _ = self.damped._rods[rod_i]
+        kind, fr, solver, _, _ = self.damped.rods[rod_i]
         if kind == RADIAL:
             sp = self.W * solver.damped_pole(wp / self.W, plane)
         else:
@@ -1197,9 +1197,6 @@ class CampbellResult:
         return fig
 
 
-_DEBUG = None
-
-
 class _Tracker:
     """Roots of det A followed along a parameter path by continuation (see :func:`campbell`).
 
@@ -1291,7 +1288,7 @@ class _Tracker:
         done = {}
         pos = 0
         for rod_i, plane, m in self.layout:
-            kind, fr, solver, _, _ = model._rods[rod_i]
+            kind, fr, solver, _, _ = model.rods[rod_i]
             if kind == RADIAL:
                 # the meridian frequencies once per solver; omega_eq^2 = omega_mer^2 - W^2
                 key = (id(solver), m)
@@ -1360,8 +1357,8 @@ class _Tracker:
         # share a solver), axial ones in closed form
         requests = {}
         for j, info in enumerate(self.pole):
-            if info is not None and model._rods[info[0]][0] == RADIAL:
-                solver = model._rods[info[0]][2]
+            if info is not None and model.rods[info[0]].kind == RADIAL:
+                solver = model.rods[info[0]].solver
                 keys = requests.setdefault(id(solver), (solver, {}))[1]
                 keys.setdefault((info[1], np.round(sp[j], 9)), []).append(j)
         for solver, keys in requests.values():
@@ -1374,7 +1371,7 @@ class _Tracker:
             if info is None:
                 continue
             i, plane, k = info
-            kind, fr, _, _, _ = model._rods[i]
+            kind, fr, _, _, _ = model.rods[i]
             if kind != RADIAL:
                 sp[j] = _damped_axial_pole(fr, W, fr.rod.damping * model.damping_scale, sp[j])
             kk[j] = k
@@ -1436,8 +1433,6 @@ class _Tracker:
         close = live & (np.abs(np.abs(s)[:, None] - poles[None, :]) < 0.02 * np.abs(s)[:, None])
         for j in np.nonzero((moved | close.any(axis=1)) & ~bad)[0]:
             if moved[j]:
-                if _DEBUG is not None:
-                    _DEBUG.append((x, j, pred[j], s[j], sep[j]))
                 if not lenient:
                     return None
                 bad[j] = True
@@ -1536,7 +1531,7 @@ class _Tracker:
             return True
         q, k = next((int(q), k) for q, k in zip(idx, orders) if k != 0)
         rod_i, plane = self._pole_owner(q)
-        kind, fr, solver, _, _ = model._rods[rod_i]
+        kind, fr, solver, _, _ = model.rods[rod_i]
         W = model.W
         if kind == RADIAL:
             sp = W * solver.damped_pole(poles[q] / W, plane)
