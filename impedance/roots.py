@@ -1351,6 +1351,8 @@ class _Tracker:
         pred = np.array(self._extrapolate(x, 1), dtype=complex)  # a copy: history stays intact
         sp = self._extrapolate(x, 2).copy()
         poles = self._poles(model, self._extrapolate(x, 3))
+        if len(self.history) == 1:
+            self._follow_poles(pred, poles)
         kk = np.zeros(pred.shape)
         # the damped poles factored out, refined from their extrapolation: radial ones per
         # solver in one vectorised solve (roots next to the same pole share it: equal rods
@@ -1430,7 +1432,12 @@ class _Tracker:
         moved = np.abs(s - pred) > 0.25 * sep
         if moved.any():
             moved &= ~self._moved_alike(s, pred, poles, d, sep)
-        close = live & (np.abs(np.abs(s)[:, None] - poles[None, :]) < 0.02 * np.abs(s)[:, None])
+        # within 2% of a pole: its order is probed (and it is factored out). A root that has a
+        # pole factored out already and hugs it (SciSpin-1: 1e-4 from its equatorial pole,
+        # 1.4% from the meridian pole of four equal rods) is not disturbed by a second pole at
+        # over 10x that distance (the separation test guards it): within 2% and 10x only
+        rel = np.where(has_pole, np.minimum(0.02, 10 * np.abs(s - sp) / np.maximum(np.abs(s), 1e-300)), 0.02)
+        close = live & (np.abs(np.abs(s)[:, None] - poles[None, :]) < rel[:, None] * np.abs(s)[:, None])
         for j in np.nonzero((moved | close.any(axis=1)) & ~bad)[0]:
             if moved[j]:
                 if not lenient:
@@ -1449,6 +1456,25 @@ class _Tracker:
         if not keep.all():
             self._drop(~keep)
         return self.history[-1][1], self.nutation
+
+    def _follow_poles(self, pred, poles):
+        """First step after a full solve (no history to extrapolate): a root within 10% of a pole
+        is predicted to scale with that pole (in place).
+
+        The constant prediction leaves such a root on the wrong side of a pole that moved
+        (cable-like rods: every frequency ~ W), and the secant from there is repelled to
+        another root (SciSpin-1 below 0.6 rad/s: every first step was refused).
+        """
+        old = self.history[-1][3]
+        if np.shape(old) != np.shape(poles) or not poles.size:
+            return
+        for j in range(pred.size):
+            if self.pole[j] is not None:
+                continue  # a factored pole: predicted at its offset below
+            w = abs(pred[j].imag)
+            q = int(np.argmin(np.abs(old - w)))
+            if w > 0 and old[q] > 0 and abs(old[q] - w) < 0.1 * w:
+                pred[j] = complex(pred[j].real, pred[j].imag * poles[q] / old[q])
 
     def _moved_alike(self, s, pred, poles, d, sep):
         """Roots whose difference to their nearest neighbour changed by < a quarter of their separation.

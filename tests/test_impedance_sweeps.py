@@ -125,3 +125,36 @@ def test_campbell_cli_gap_is_a_warning_with_exit_0(tmp_path, monkeypatch, capsys
     data = json.loads(out.out)
     assert data["gaps"] == [{"value": 1.05, "reason": "made to fail at 1.05"}]
     assert "warning" in out.err and "1.05" in out.err
+
+
+def _same_roots(a, b):
+    miss = 0
+    for ra, rb in zip(a.roots, b.roots):
+        A = np.array([r.s for r in ra])
+        miss += sum(int(np.abs(A - x.s).min() > 1e-7 * abs(x.s)) for x in rb)
+    nut = max(abs(complex(x.growth_rate, x.frequency) - complex(y.growth_rate, y.frequency))
+              for x, y in zip(a.nutation, b.nutation))
+    return miss, nut
+
+
+def test_scispin_continued_sweep_equals_solving_every_speed_from_scratch():
+    # wire-like booms: roots hugging poles of four equal rods that move with W (the first step
+    # after a full solve predicted with its pole; a second pole 10x farther than the factored
+    # one not probed)
+    system = scispin(1.0)
+    speeds = np.linspace(0.3, 0.6, 12)
+    cont = campbell(system, speeds, max_frequency=3.0)
+    scratch = campbell(system, speeds, max_frequency=3.0, check_every=1)
+    missing, nut = _same_roots(cont, scratch)
+    assert missing == 0 and nut <= 1e-9
+    assert cont.full_solves < len(speeds)
+
+
+@pytest.mark.slow
+def test_scispin_100_speed_sweep_equals_solving_every_speed_from_scratch():
+    system = scispin(1.0)
+    speeds = np.linspace(0.3, 2.0, 100)
+    cont = campbell(system, speeds, max_frequency=3.0)
+    scratch = campbell(system, speeds, max_frequency=3.0, check_every=1)
+    missing, nut = _same_roots(cont, scratch)
+    assert missing == 0 and nut <= 1e-9
