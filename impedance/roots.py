@@ -1432,6 +1432,20 @@ class _Tracker:
         moved = np.abs(s - pred) > 0.25 * sep
         if moved.any():
             moved &= ~self._moved_alike(s, pred, poles, d, sep)
+        # two roots of a block that converged to one (or its mirror image) while they were
+        # apart at the last value: one of them jumped (the pair next to a pole): refused
+        old_s = self.history[-1][1]
+        if old_s.shape == s.shape and n > 1:
+            a2, b2 = s[:, None], s[None, :]
+            dn = np.minimum.reduce([np.abs(b2 - a2), np.abs(b2.conj() - a2), np.abs(-b2 - a2),
+                                    np.abs(-b2.conj() - a2)])
+            ao, bo = old_s[:, None], old_s[None, :]
+            do = np.minimum.reduce([np.abs(bo - ao), np.abs(bo.conj() - ao), np.abs(-bo - ao),
+                                    np.abs(-bo.conj() - ao)])
+            same_block = (self.which[:, None] == self.which[None, :]) & ~np.eye(n, dtype=bool)
+            scale = np.maximum(np.abs(s)[:, None], 1e-300)
+            merged = same_block & (dn <= 1e-7 * scale) & (do > 1e-5 * scale)
+            moved |= merged.any(axis=1)
         # within 2% of a pole: its order is probed (and it is factored out). A root that has a
         # pole factored out already and hugs it (SciSpin-1: 1e-4 from its equatorial pole,
         # 1.4% from the meridian pole of four equal rods) is not disturbed by a second pole at
