@@ -509,6 +509,8 @@ class RootFinder:
     def undamped_roots(self):
         """Roots of the undamped system (list of complex); ``self.root_blocks`` their blocks.
 
+        DERIVATION.md, "Root finding (roots.py)": undamped scan, blocks, real axis.
+
         The scan grids (imaginary axis, refined around every pole, and the
         real axis) are evaluated once for all decoupled blocks; brackets and
         touching candidates of all blocks are refined together.
@@ -731,6 +733,8 @@ class RootFinder:
     def continue_in_damping(self, s_undamped, blocks=None, steps=8):
         """Follow undamped roots (array) to the configured damping; returns (s, converged).
 
+        DERIVATION.md, "Root finding (roots.py)": damping.
+
         ``blocks``: the decoupled block of each root (the damping keeps the
         symmetry, so each root is followed on its block's determinant). One
         secant solve at full damping first, for the roots of all blocks
@@ -841,6 +845,9 @@ class RootFinder:
 
     def nutation_root(self, steps=4):
         """Continue the rigid-body nutation root in the elastic scale 0 -> 1 (undamped).
+
+        DERIVATION.md, "Root finding (roots.py)": nutation; which root carries the name:
+        "The nutation mode on both sides of the limit".
 
         The rods' elastic parts are switched on gradually (poles stay fixed),
         from steps of 1/``steps`` with a linear predictor, each root solved to
@@ -1199,6 +1206,8 @@ class CampbellResult:
 
 class _Tracker:
     """Roots of det A followed along a parameter path by continuation (see :func:`campbell`).
+
+    DERIVATION.md, "Root finding (roots.py)": along a parameter.
 
     Seeded by a full :class:`RootFinder` solve; at each new parameter value the
     roots (and the damped poles next to them, which are factored out of D)
@@ -1649,6 +1658,8 @@ def _roots_of(s, nutation, wmax):
 def track_roots(system, path: str, values, max_frequency: float | None = None, check_every: int = 20):
     """Roots of det A along a parameter path, by continuation checked against full solves.
 
+    DERIVATION.md, "Root finding (roots.py)": along a parameter, full solves, gaps.
+
     The first value, every ``check_every``-th and the last are solved from
     scratch (:class:`RootFinder`); in between the roots are continued from
     the previous values (:class:`_Tracker`; a refused step is retried in
@@ -1921,6 +1932,10 @@ def _band(max_frequency, who):
 
 def campbell(system, spin_rates, max_frequency: float | None = None, check_every: int = 20) -> CampbellResult:
     """Natural frequencies of ``system`` at each spin rate (rad/s), in a fixed band.
+
+    DERIVATION.md, "Root finding (roots.py)": along a parameter. A spin rate
+    that can be solved neither by continuation nor from scratch is a gap
+    (``CampbellResult.gaps``, with its reason); the sweep goes on.
 
     Roots are continued from one spin rate to the next (:func:`track_roots`):
     the first, every ``check_every``-th and the last spin rate are solved
