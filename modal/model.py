@@ -824,7 +824,13 @@ class ModalModel:
         # limit the continued root; beyond it (or with a supercritical rod) the hub mode that
         # grows with internal damping (undamped: that would grow under a small damping)
         st = self.stability()
-        if self.n:
+        special = st.margin <= 0.0 or bool(st.supercritical_rods)
+        # below the limit the continued root stands unless its hub share is under half the
+        # best candidate's (the rule's override): with a share >= 0.5 that cannot happen,
+        # and the O(n^3) eigenvalues are not needed
+        weak = (not special and self.n
+                and float(self._participation(self._mode_vector(s, x)[:, None])[0]) < 0.5)
+        if self.n and (special or weak):
             from dataclasses import replace as _replace
             from spinstab import nutation as _nut
             ev, V = self.nontrivial_poles()
