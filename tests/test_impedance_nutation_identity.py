@@ -217,3 +217,12 @@ def test_nutation_alone_is_the_full_solves_nutation_to_1e12(name, system):
     assert alone.direction == full.direction
     a, b = complex(alone.growth_rate, alone.frequency), complex(full.growth_rate, full.frequency)
     assert abs(a - b) <= 1e-12 * max(abs(b), 1e-3)
+
+
+def test_ambiguous_nutation_json_lists_the_candidates():
+    from spinstab.impedance import NutationMode
+
+    mode = NutationMode(0.3, -1e-3, "prograde", ambiguous=True, candidates=[[-1e-3, 0.3], [-1e-3, 0.309]])
+    d = mode.to_dict()
+    assert d["ambiguous"] is True and d["candidates"] == [[-1e-3, 0.3], [-1e-3, 0.309]]
+    assert "candidates" not in NutationMode(0.3, -1e-3, "prograde").to_dict()
