@@ -1059,12 +1059,13 @@ def nutation(system) -> NutationMode:
 
     DERIVATION.md, "The nutation mode on both sides of the limit": the root
     continued from the rigid composite's nutation in the elastic scale,
-    refined on the undamped det A, then continued in damping; beyond the
-    limit (K not positive definite) or with a supercritical axial rod the
-    root nearest the quasi-static estimate is a second candidate, and the
-    rule of :func:`spinstab.nutation.identify` decides between them. Where
-    neither candidate is of the kind the rule asks for (e.g. the growing
-    hub mode is neither), the full solve decides (:func:`natural_frequencies`).
+    refined on the undamped det A, then continued in damping. With every rod
+    subcritical exactly one hub mode grows (or, undamped, would grow under
+    damping) beyond the limit and none below it, so the continued root is
+    the nutation when it is of the expected kind (and, below the limit, has
+    a hub share >= 0.5, where the rule of :func:`spinstab.nutation.identify`
+    cannot overrule it); otherwise, and with a supercritical rod, the full
+    solve decides (:func:`natural_frequencies`).
 
     Parameters
     ----------
@@ -1084,39 +1085,33 @@ def _nutation(system) -> NutationMode:
     if not system.rods:
         return finder.solve().nutation
     st = stability(system, model=finder.undamped)
-    D = _plain(CharacteristicFunction(finder.undamped))
-    cands = []
+    unstable = st.margin <= 0.0
     try:
         cont = finder.nutation_root()
-        ref, ok = _secant(D, cont, cont * (1 + 1e-6) + 1e-9j * finder.W, tol=1e-13)
-        if ok:
-            cands.append(complex(abs(ref.real), abs(ref.imag)))
     except NumericalError:
-        pass
-    special = st.margin <= 0.0 or bool(st.supercritical_rods)
-    est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, finder.W)
-    if special and abs(est) > 0:
-        start = complex(abs(est.real), abs(est.imag))
-        ref, ok = _secant(D, start, start * (1 + 1e-3) + 1e-6j * finder.W, tol=1e-13,
-                          bound=2.0 * finder.max_frequency)
-        if ok and all(abs(ref - c) > 1e-7 * abs(c) for c in cands):
-            cands.append(complex(abs(ref.real), abs(ref.imag)))
-    if not cands:
         return natural_frequencies(system).nutation
-    undamped = np.array(cands, dtype=complex)
-    block = next(b for b in finder.blocks if 0 in b)
-    s_all, ok = finder.continue_in_damping(undamped, [block] * undamped.size)
-    if not np.all(ok):
-        return natural_frequencies(system).nutation
-    ident, _ = finder.identify_nutation(undamped, s_all, 0)
-    chosen_grows = (s_all[ident.index].real > 1e-10 * finder.W if finder.damped_any
-                    else bool(finder.would_grow(undamped[[ident.index]])[0]) if special else False)
-    if special and chosen_grows != (st.margin <= 0.0):
-        return natural_frequencies(system).nutation
-    x = s_all[ident.index]
-    x = complex(x.real, abs(x.imag))
-    return NutationMode(frequency=float(x.imag), growth_rate=float(x.real),
-                        direction=nutation_direction(x, finder.damped))
+    D = _plain(CharacteristicFunction(finder.undamped))
+    ref, ok = _secant(D, cont, cont * (1 + 1e-6) + 1e-9j * finder.W, tol=1e-13)
+    if ok and not st.supercritical_rods:
+        u = np.array([complex(abs(ref.real), abs(ref.imag))])
+        block = next(b for b in finder.blocks if 0 in b)
+        s_d, ok_d = finder.continue_in_damping(u, [block])
+        if ok_d.all():
+            if finder.damped_any:
+                grows = bool(s_d[0].real > 1e-10 * finder.W)
+            else:
+                grows = bool(finder.would_grow(u)[0]) if unstable else False
+                grows |= bool(abs(u[0].imag) <= 1e-9 * abs(u[0]) and u[0].real > 0)
+            # the rule of spinstab.nutation without the other roots: with every rod subcritical
+            # exactly the hub mode of K's negative directions grows (or would grow), so a
+            # continued root of the expected kind is the nutation; below the limit it stands
+            # unless the rule could overrule it (hub share under 0.5 of the best candidate's)
+            if grows == unstable and (unstable or finder._shares(u)[0] >= 0.5):
+                x = complex(s_d[0].real, abs(s_d[0].imag))
+                return NutationMode(frequency=float(x.imag), growth_rate=float(x.real),
+                                    direction=nutation_direction(x, finder.damped))
+    # a supercritical rod, a continued root of the other kind or a weak one: the full solve decides
+    return natural_frequencies(system).nutation
 
 
 def natural_frequencies(system, max_frequency: float | None = None) -> FrequencyResult:
