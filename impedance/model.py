@@ -16,6 +16,7 @@ and eq. 20a).
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
@@ -82,6 +83,30 @@ def azimuth_transform(phi: float) -> np.ndarray:
     return T
 
 
+class ImpedanceRod(NamedTuple):
+    """One rod of an :class:`ImpedanceModel` (a named record; unpacks as before).
+
+    Attributes
+    ----------
+    kind : str
+        "radial" or "axial".
+    frame : RodFrame
+        The rod in the body frame (index, eps, rho, tip mass ratio, ...).
+    solver : RadialRodSolver or None
+        The spectral solver of a radial rod (shared by equal rods); None for axial rods.
+    mass : float
+        Rod plus tip mass, kg.
+    transform : ndarray, shape (6, 6), or None
+        Radial rods: eq. 21's azimuth transformation; None for axial rods.
+    """
+
+    kind: str
+    frame: object
+    solver: object
+    mass: float
+    transform: object
+
+
 class ImpedanceModel:
     """Kulla's exact model of one :class:`~spinstab.system.System`.
 
@@ -110,9 +135,9 @@ class ImpedanceModel:
                 key = (fr.epsilon, fr.rho, fr.tip_mass_ratio, rod.damping * self.damping_scale * self.W)
                 if key not in solvers:
                     solvers[key] = RadialRodSolver(*key)
-                self._rods.append(("radial", fr, solvers[key], mass, azimuth_transform(fr.phi)))
+                self._rods.append(ImpedanceRod("radial", fr, solvers[key], mass, azimuth_transform(fr.phi)))
             else:
-                self._rods.append(("axial", fr, None, mass, None))
+                self._rods.append(ImpedanceRod("axial", fr, None, mass, None))
         # A_rig + A_rot = A0 + s A1; the radial rods of one solver summed into one
         # coefficient tensor of eq. 18 (rotated by eq. 21): one product per evaluation
         self._A0 = rigid_impedance(self.system, 0.0).real + rotor_impedance(system)
@@ -170,10 +195,22 @@ class ImpedanceModel:
         if elastic_scale != 0.0:
             p = s / self.W
             for solver, C in self._radial_groups:
-                A = A + elastic_scale * apply_coefficients(C, solver.z_integrals(p), p)
+                try:
+                    Z = solver.z_integrals(p)
+                except NumericalError as err:
+                    rods = [fr.index for kind, fr, sv, _, _ in self._rods if sv is solver]
+                    sm = complex(np.ravel(s)[np.argmax(np.abs(np.ravel(s)))]) if np.size(s) else 0j
+                    raise NumericalError(f"rod{'s' if len(rods) > 1 else ''} {', '.join(map(str, rods))}, "
+                                         f"evaluating A at s = {sm:.4g} rad/s: {err}") from None
+                A = A + elastic_scale * apply_coefficients(C, Z, p)
             for fr, mass, n, mean_sign in self._axial:
                 A = A + (elastic_scale * n) * self._axial_impedance(fr, mass, s, mean_sign)
         return A
+
+    @property
+    def rods(self) -> tuple:
+        """The rods as :class:`ImpedanceRod` records, in the system's rod order."""
+        return tuple(self._rods)
 
     def active(self, s, elastic_scale: float = 1.0) -> np.ndarray:
         """A(s) on the active degrees of freedom (6 free, 3 fixed translation)."""
@@ -194,7 +231,14 @@ class ImpedanceModel:
         A0 = self.matrix(0.0)
         # A(0) is real (s = 0 is on the real axis); its imaginary part is round-off, which
         # grows with |A| next to a supercritical axial rod's pole: judged against |A(0)|
-        if np.abs(A0.imag).max() > 1e-6 * np.abs(A0).max():
+        if np.abs(A0.imag).max() > 1e-6 * np.abs(A0).max() or not np.all(np.isfinite(A0)):
+            at_limit = [i for i, d in axial_subcriticality(self.system).items() if abs(d) < 1e-6]
+            if at_limit:
+                raise NumericalError(
+                    f"axial rod{'s' if len(at_limit) > 1 else ''} {', '.join(map(str, at_limit))} "
+                    "at its static stability limit (spin rate equal to its first bending frequency, "
+                    "tip mass included): its static deflection, and so K, is unbounded; change the spin "
+                    "rate or the rod's stiffness slightly")
             raise NumericalError(f"A(0) is not real: imaginary part {np.abs(A0.imag).max():.3g} "
                                  f"against entries up to {np.abs(A0).max():.3g}")
         A0 = A0.real

@@ -28,11 +28,15 @@ Algorithm:
 2. Damped system: every undamped root is continued in the damping scale
    0 -> 1 by secant iterations on D in the complex plane (a secant step
    approximates Newton's on log D, which is repelled by poles).
-3. The nutation mode is the root continued from the rigid-body nutation of
-   the rigid composite as the rods' elastic parts are switched on (scale
-   0 -> 1, poles fixed; steps that jump or land on a mode without transverse
-   hub rotation are refused and halved); if that fails, the root with the
-   largest hub participation (:meth:`RootFinder.participation`).
+3. The nutation mode (DERIVATION.md, "The nutation mode on both sides of the
+   limit"; the rule in :mod:`spinstab.nutation`): below the limit the root
+   continued from the rigid-body nutation of the rigid composite as the rods'
+   elastic parts are switched on (scale 0 -> 1, poles fixed; steps that jump
+   or land on a mode without transverse hub rotation are refused and
+   halved); beyond it (K not positive definite) the hub mode that grows
+   (damped) or would grow under a small damping on every rod (undamped), the
+   one nearest the quasi-static estimate. Growing modes of supercritical
+   axial rods are named in ``FrequencyResult.growing_rod_modes``.
 
 Along a parameter (:func:`campbell`, :func:`track_roots`) the roots are
 continued from one value to the next (Newton starts from extrapolated slopes,
@@ -50,15 +54,16 @@ from __future__ import annotations
 
 from collections import Counter
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
-from ..errors import NumericalError
+from .. import nutation as _nut
+from ..errors import ConfigError, NumericalError
 from ..results import Root
 from ..system import RADIAL
 from .axial import cantilever_eigenvalues, damped_axial_poles
-from .model import ImpedanceModel
+from .model import ImpedanceModel, stability
 
 
 @dataclass
@@ -67,10 +72,24 @@ class NutationMode:
 
     frequency: float
     growth_rate: float
-    direction: str  # "prograde" (with the spin), "retrograde", or "divergent" (real root)
+    #: "prograde" (with the spin), "retrograde", "divergent" (real root), or "neutral"
+    #: (zero frequency: a rigid craft with K = 0, e.g. a bare hub with I1 = I2 = I3)
+    direction: str
+    #: another root could carry the name as well (a veering with a rod mode)
+    ambiguous: bool = False
+    #: the roots it is ambiguous with, as [Re s, Im s] (the chosen one first); empty if unambiguous
+    candidates: list = field(default_factory=list)
+    #: False where the nutation lies above the band asked for (it is then not among the roots)
+    in_band: bool = True
 
     def to_dict(self) -> dict:
-        return {"frequency": self.frequency, "growth_rate": self.growth_rate, "direction": self.direction}
+        d = {"frequency": self.frequency, "growth_rate": self.growth_rate, "direction": self.direction,
+             "ambiguous": bool(self.ambiguous)}
+        if not self.in_band:
+            d["in_band"] = False
+        if self.ambiguous:
+            d["candidates"] = [[float(c[0]), float(c[1])] for c in self.candidates]
+        return d
 
 
 @dataclass
@@ -82,11 +101,17 @@ class FrequencyResult:
     decoupled: list
     max_frequency: float
     method: str = "impedance"
+    #: growing roots that are not the nutation (rod modes of supercritical axial rods):
+    #: dicts {"s": [Re, Im], "rods": [rod indices]}
+    growing_rod_modes: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
-        return {"method": self.method, "roots": [r.to_dict() for r in self.roots],
-                "nutation": self.nutation.to_dict(), "decoupled": self.decoupled,
-                "max_frequency": self.max_frequency}
+        d = {"method": self.method, "roots": [r.to_dict() for r in self.roots],
+             "nutation": self.nutation.to_dict(), "decoupled": self.decoupled,
+             "max_frequency": self.max_frequency}
+        if self.growing_rod_modes:
+            d["growing_rod_modes"] = self.growing_rod_modes
+        return d
 
 
 # -- decoupled frequencies ------------------------------------------------------------
@@ -107,7 +132,7 @@ def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None =
     W = system.spin_rate
     out = []
     model = model or ImpedanceModel(system, damping_scale=0.0)
-    for kind, fr, solver, _, _ in model._rods:
+    for kind, fr, solver, _, _ in model.rods:
         if kind == RADIAL:
             for plane in ("meridian", "equatorial"):
                 out.append({"rod": fr.index, "plane": plane,
@@ -252,7 +277,7 @@ def _band_grid(poles, wmax, n=600):
     return np.unique(g)
 
 
-def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
+def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None, bound=None):
     """Complex secant iterations from (s0, s1), vectorised: arrays of starts solve together.
 
     ``f(s, idx)`` evaluates the function of the starts ``idx`` (indices into
@@ -267,7 +292,10 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
     s1 only (s0 is not used) and the first step is Newton's with that slope. ``slopes`` (an
     array to fill): the last secant slopes taken over a step above 1e-11
     relative (round-off in f then costs ~1e-5 of the slope; for the next
-    call's ``slope``).
+    call's ``slope``). ``bound`` (rad/s, optional): an iterate with |s| above it
+    is not evaluated and counts as not converged (a trial point far outside the
+    band asked for would demand a rod resolution nobody needs; the caller then
+    refuses the step).
     """
     scalar = np.ndim(s0) == 0
     s0 = np.atleast_1d(np.asarray(s0, dtype=complex)).copy()
@@ -283,6 +311,7 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
         f0[~known] = f(s0[~known], everything[~known])
     start = s1.copy()
     done = np.zeros(s0.shape, bool)
+    lost = np.zeros(s0.shape, bool)  # left the bound: given up
     virtual = known.copy()  # s0 is the virtual point (no measured slope yet)
     for _ in range(maxit):
         act = ~done & (f1 != f0) & np.isfinite(f1)
@@ -300,13 +329,20 @@ def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None):
         # a step below tol is the last one: its end point is not evaluated
         conv = np.abs(step) <= tol * np.maximum(np.abs(s2), 1e-300)
         idx = everything[act]
+        if bound is not None:
+            out = ~conv & (np.abs(s2) > bound)
+            lost[idx[out]] = True
+            done[idx[out]] = True
+            conv_or_out = conv | out
+        else:
+            conv_or_out = conv
         s0[act], f0[act] = s1[act], f1[act]
         s1[act] = s2
-        if not conv.all():
-            f1[idx[~conv]] = f(s2[~conv], idx[~conv])
+        if not conv_or_out.all():
+            f1[idx[~conv_or_out]] = f(s2[~conv_or_out], idx[~conv_or_out])
         done[idx[conv]] = True
     # not reaching tol can be round-off in f: accepted when the last step was below 1e-9
-    ok = done | (np.abs(f1) < 1e-10) | (np.abs(s1 - s0) <= 1e-9 * np.abs(s1))
+    ok = (done | (np.abs(f1) < 1e-10) | (np.abs(s1 - s0) <= 1e-9 * np.abs(s1))) & ~lost
     if scalar:
         return s1[0], bool(ok[0])
     return s1, ok
@@ -473,6 +509,8 @@ class RootFinder:
     def undamped_roots(self):
         """Roots of the undamped system (list of complex); ``self.root_blocks`` their blocks.
 
+        DERIVATION.md, "Root finding (roots.py)": undamped scan, blocks, real axis.
+
         The scan grids (imaginary axis, refined around every pole, and the
         real axis) are evaluated once for all decoupled blocks; brackets and
         touching candidates of all blocks are refined together.
@@ -578,9 +616,9 @@ class RootFinder:
     # -- continuation ----------------------------------------------------------------------
 
     def _pole_table(self):
-        """(undamped frequency, rod index in model._rods, plane) of every decoupled frequency."""
+        """(undamped frequency, rod index in model.rods, plane) of every decoupled frequency."""
         table = []
-        for entry, (rod_i, _) in zip(self._decoupled_by_rod(), enumerate(self.damped._rods)):
+        for entry, (rod_i, _) in zip(self._decoupled_by_rod(), enumerate(self.damped.rods)):
             for plane, freqs in entry:
                 table += [(f, rod_i, plane) for f in freqs]
         return table
@@ -590,7 +628,7 @@ class RootFinder:
         key = (wp, rod_i, plane)
         if key in self._damped_pole_cache:
             return self._damped_pole_cache[key]
-        kind, fr, solver, _, _ = self.damped._rods[rod_i]
+        kind, fr, solver, _, _ = self.damped.rods[rod_i]
         if kind == RADIAL:
             sp = self.W * solver.damped_pole(wp / self.W, plane)
         else:
@@ -694,6 +732,8 @@ class RootFinder:
 
     def continue_in_damping(self, s_undamped, blocks=None, steps=8):
         """Follow undamped roots (array) to the configured damping; returns (s, converged).
+
+        DERIVATION.md, "Root finding (roots.py)": damping.
 
         ``blocks``: the decoupled block of each root (the damping keeps the
         symmetry, so each root is followed on its block's determinant). One
@@ -806,6 +846,9 @@ class RootFinder:
     def nutation_root(self, steps=4):
         """Continue the rigid-body nutation root in the elastic scale 0 -> 1 (undamped).
 
+        DERIVATION.md, "Root finding (roots.py)": nutation; which root carries the name:
+        "The nutation mode on both sides of the limit".
+
         The rods' elastic parts are switched on gradually (poles stay fixed),
         from steps of 1/``steps`` with a linear predictor, each root solved to
         1e-7 (it identifies an undamped root; :meth:`solve` refines it where it
@@ -877,20 +920,80 @@ class RootFinder:
         metric = G * np.abs(v) ** 2
         return P * (metric[:, 0] + metric[:, 1]) / metric.sum(axis=1)
 
+    def would_grow(self, s) -> np.ndarray:
+        """Whether undamped roots s would grow under a small damping on every rod (bool array).
+
+        First-order perturbation of each root by a retardation time tau = 1e-6/W on
+        every rod: ds = -(y^H dA v)/(y^H A'(s) v) with v, y the null vectors of the
+        undamped A(s). Re ds > 0 marks a mode of negative energy (Krein signature):
+        the nutation beyond the limit or a supercritical rod's mode
+        (DERIVATION.md, "The nutation mode on both sides of the limit").
+        """
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        if s.size == 0 or not self.system.rods:
+            return np.zeros(s.size, dtype=bool)
+        tau = 1e-6 / self.W
+        test = ImpedanceModel(replace(self.system, rods=tuple(replace(r, damping=tau) for r in self.system.rods)))
+        A = self.undamped.active(s)
+        u, _, vh = np.linalg.svd(A)
+        v, y = vh[:, -1, :].conj(), u[:, :, -1].conj()
+        h = 1e-6 * np.maximum(np.abs(s), 1e-3 * self.W)
+        dA = (self.undamped.active(s + h) - self.undamped.active(s - h)) / (2 * h)[:, None, None]
+        dT = test.active(s) - A
+        ds = -np.einsum("ri,rij,rj->r", y, dT, v) / np.einsum("ri,rij,rj->r", y, dA, v)
+        return ds.real > 1e-3 * tau * np.maximum(np.abs(s), 1e-3 * self.W) ** 2
+
+    def _shares(self, s):
+        """Transverse hub share of the (undamped) modes at roots s (as :func:`hub_null_vector`)."""
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        _, sv, vh = np.linalg.svd(self.undamped.active(s))
+        out = np.empty(s.size)
+        for k in range(s.size):
+            cands = [vh[k, -1].conj()]
+            if sv.shape[1] > 1 and sv[k, -2] <= 1e-7 * sv[k, 0]:
+                cands.append(vh[k, -2].conj())
+            out[k] = max(_transverse_share(v, self.undamped) for v in cands)
+        return out
+
+    def identify_nutation(self, undamped, s_all, cont_index):
+        """The nutation among the roots (spinstab.nutation.identify with this model's inputs)."""
+        st = stability(self.system, model=self.undamped)
+        unstable = st.margin <= 0.0
+        share = self._shares(undamped)
+        if self.damped_any:
+            growing = s_all.real > 1e-10 * self.W
+        elif not unstable and not st.supercritical_rods:
+            growing = np.zeros(undamped.size, dtype=bool)  # every mode of positive energy
+        else:
+            growing = self.would_grow(undamped)
+            # a real root (divergence) grows in any case
+            growing |= np.abs(undamped.imag) <= 1e-9 * np.abs(undamped) + 1e-300
+            growing &= ~((undamped.real < 0) & (np.abs(undamped.imag) <= 1e-9 * np.abs(undamped)))
+        est = _nut.quasi_static_nutation(st.margin_matrix, self.system.mass_properties.inertia, self.W)
+        return _nut.identify(undamped if not self.damped_any else s_all, share, growing, unstable,
+                             continued=cont_index, estimate=est), st
+
     def solve(self) -> FrequencyResult:
+        """All roots in the band, the nutation identified (DERIVATION.md, "Root finding").
+
+        The single place where a full solve's roots become a :class:`FrequencyResult`
+        (:meth:`result`).
+        """
+        if not self.system.rods:
+            return self._solve_rigid()
         undamped = np.array(self.undamped_roots(), dtype=complex)
-        # the nutation mode: the root continued from the rigid-body nutation as the rods'
-        # elastic parts are switched on; if that continuation fails, the root with the
-        # largest hub transverse-rotation participation
+        # the root continued from the rigid-body nutation as the rods' elastic parts are
+        # switched on (the nutation below the limit); appended if the scan lacks it
         try:
             cont = self.nutation_root()
             cont = complex(abs(cont.real), abs(cont.imag))
         except NumericalError:
             cont = None
+        i_cont = None
         if cont is not None:
             dist = np.abs(undamped - cont) if undamped.size else np.array([np.inf])
             if dist.min() <= 1e-5 * max(abs(cont), 1e-9 * self.W):
-                i_nut = int(np.argmin(dist))
+                i_cont = int(np.argmin(dist))
             else:
                 # not among the scanned roots (e.g. below the scan's lowest frequency): refined
                 D = CharacteristicFunction(self.undamped)
@@ -898,26 +1001,117 @@ class RootFinder:
                 cont = complex(abs(ref.real), abs(ref.imag)) if ok else cont
                 undamped = np.append(undamped, cont)
                 self.root_blocks.append(next(b for b in self.blocks if 0 in b))
-                i_nut = undamped.size - 1
-        elif undamped.size:
-            i_nut = int(np.argmax(self.participation(undamped, self.undamped)))
-        else:
+                i_cont = undamped.size - 1
+        if not undamped.size:
             raise NumericalError(f"no root of det A below {self.max_frequency:g} rad/s and the rigid-body "
                                  "nutation could not be continued: raise max_frequency")
         s_all, ok = self.continue_in_damping(undamped, self.root_blocks)
         if not np.all(ok):
             bad = undamped[~ok]
             raise NumericalError(f"root continuation in damping did not converge from s = {bad[:3]}")
+        ident, st = self.identify_nutation(undamped, s_all, i_cont)
+        return self.result(undamped, s_all, ident, st)
+
+    def _solve_rigid(self) -> FrequencyResult:
+        """A craft without rods: its one root is the rigid nutation (closed form)."""
+        s0 = self.rigid_nutation_frequency()
+        s0 = complex(abs(s0.real), abs(s0.imag))
+        st = stability(self.system, model=self.undamped)
+        self.root_blocks = [next(b for b in self.blocks if 0 in b)]
+        if abs(s0) <= 1e-12 * self.W:
+            # K = 0 (e.g. a bare hub with I1 = I2 = I3): every axis is a steady spin axis
+            self.found = {"s": np.array([0j]), "undamped": np.array([0j]), "blocks": list(self.root_blocks),
+                          "nutation": 0}
+            mode = NutationMode(frequency=0.0, growth_rate=0.0, direction="neutral",
+                                in_band=True)
+            return FrequencyResult(roots=[Root(0j, "nutation")], nutation=mode, decoupled=self.decoupled,
+                                   max_frequency=self.max_frequency)
+        ident = _nut.Identification(index=0, candidates=[0])
+        return self.result(np.array([s0]), np.array([s0]), ident, st)
+
+    def result(self, undamped, s_all, ident, st) -> FrequencyResult:
+        """The FrequencyResult of a full solve (roots, nutation, decoupled frequencies)."""
+        i_nut = ident.index
         # the roots as found (before sorting), for tracking them along a parameter (campbell)
         self.found = {"s": s_all, "undamped": undamped, "blocks": list(self.root_blocks), "nutation": i_nut}
         result = [Root(complex(x.real, abs(x.imag)), "nutation" if i == i_nut else "rod")
                   for i, x in enumerate(s_all)]
+        nut = result[i_nut]
+        in_band = nut.frequency <= self.max_frequency * (1 + 1e-12)
+        # the band is respected: the nutation, if above it, is reported (marked) but not listed
+        result = [r for r in result if r.frequency <= self.max_frequency * (1 + 1e-12)]
         result.sort(key=lambda r: (r.s.imag, r.s.real))
-        nut = next(r for r in result if r.kind == "nutation")
+        cands = [[float(s_all[k].real), float(abs(s_all[k].imag))] for k in ident.candidates]
         mode = NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
-                            direction=nutation_direction(nut.s, self.damped))
+                            direction=nutation_direction(nut.s, self.damped),
+                            ambiguous=ident.ambiguous, candidates=cands if ident.ambiguous else [],
+                            in_band=bool(in_band))
+        growing = []
+        if st.supercritical_rods:
+            growing = [{"s": [float(s_all[k].real), float(abs(s_all[k].imag))],
+                        "rods": list(st.supercritical_rods)} for k in ident.growing_other]
         return FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
-                               max_frequency=self.max_frequency)
+                               max_frequency=self.max_frequency, growing_rod_modes=growing)
+
+
+def nutation(system) -> NutationMode:
+    """The nutation root alone (identified as in :func:`natural_frequencies`), refined to 1e-12.
+
+    DERIVATION.md, "The nutation mode on both sides of the limit": the root
+    continued from the rigid composite's nutation in the elastic scale,
+    refined on the undamped det A, then continued in damping. With every rod
+    subcritical exactly one hub mode grows (or, undamped, would grow under
+    damping) beyond the limit and none below it, so the continued root is
+    the nutation when it is of the expected kind (and, below the limit, has
+    a hub share >= 0.5, where the rule of :func:`spinstab.nutation.identify`
+    cannot overrule it); otherwise, and with a supercritical rod, the full
+    solve decides (:func:`natural_frequencies`).
+
+    Parameters
+    ----------
+    system : System
+
+    Returns
+    -------
+    NutationMode
+        Frequency (rad/s, body frame, >= 0), growth rate (1/s), direction.
+    """
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return _nutation(system)
+
+
+def _nutation(system) -> NutationMode:
+    finder = RootFinder(system)
+    if not system.rods:
+        return finder.solve().nutation
+    st = stability(system, model=finder.undamped)
+    unstable = st.margin <= 0.0
+    try:
+        cont = finder.nutation_root()
+    except NumericalError:
+        return natural_frequencies(system).nutation
+    D = _plain(CharacteristicFunction(finder.undamped))
+    ref, ok = _secant(D, cont, cont * (1 + 1e-6) + 1e-9j * finder.W, tol=1e-13)
+    if ok and not st.supercritical_rods:
+        u = np.array([complex(abs(ref.real), abs(ref.imag))])
+        block = next(b for b in finder.blocks if 0 in b)
+        s_d, ok_d = finder.continue_in_damping(u, [block])
+        if ok_d.all():
+            if finder.damped_any:
+                grows = bool(s_d[0].real > 1e-10 * finder.W)
+            else:
+                grows = bool(finder.would_grow(u)[0]) if unstable else False
+                grows |= bool(abs(u[0].imag) <= 1e-9 * abs(u[0]) and u[0].real > 0)
+            # the rule of spinstab.nutation without the other roots: with every rod subcritical
+            # exactly the hub mode of K's negative directions grows (or would grow), so a
+            # continued root of the expected kind is the nutation; below the limit it stands
+            # unless the rule could overrule it (hub share under 0.5 of the best candidate's)
+            if grows == unstable and (unstable or finder._shares(u)[0] >= 0.5):
+                x = complex(s_d[0].real, abs(s_d[0].imag))
+                return NutationMode(frequency=float(x.imag), growth_rate=float(x.real),
+                                    direction=nutation_direction(x, finder.damped))
+    # a supercritical rod, a continued root of the other kind or a weak one: the full solve decides
+    return natural_frequencies(system).nutation
 
 
 def natural_frequencies(system, max_frequency: float | None = None) -> FrequencyResult:
@@ -936,7 +1130,12 @@ def natural_frequencies(system, max_frequency: float | None = None) -> Frequency
         rate, negative when damped), ``nutation`` (frequency, growth rate,
         direction) and ``decoupled`` (the poles, per rod and plane).
     """
-    return RootFinder(system, max_frequency).solve()
+    if max_frequency is not None:
+        max_frequency = _band(max_frequency, "natural_frequencies")
+    # non-finite values (a trial point on a pole) are handled where they arise (the secant
+    # skips them, the scans test them): no floating-point warnings reach the user
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        return RootFinder(system, max_frequency).solve()
 
 
 @dataclass
@@ -952,6 +1151,10 @@ class CampbellResult:
     nutation : list of NutationMode
     full_solves : int
         Spin rates solved from scratch (the others were continued).
+    gaps : list of dict
+        Spin rates that could not be solved (neither continued nor from
+        scratch), ``{"value": rad/s, "reason": str}``; they are not in
+        ``spin_rates``.
     """
 
     spin_rates: np.ndarray
@@ -959,11 +1162,13 @@ class CampbellResult:
     nutation: list
     full_solves: int = 0
     method: str = "impedance"
+    gaps: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
                 "roots": [[r.to_dict() for r in rs] for rs in self.roots],
-                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves}
+                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves,
+                "gaps": list(self.gaps)}
 
     def plot(self, ax=None, critical=()):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
@@ -996,6 +1201,8 @@ class CampbellResult:
 
 class _Tracker:
     """Roots of det A followed along a parameter path by continuation (see :func:`campbell`).
+
+    DERIVATION.md, "Root finding (roots.py)": along a parameter.
 
     Seeded by a full :class:`RootFinder` solve; at each new parameter value the
     roots (and the damped poles next to them, which are factored out of D)
@@ -1085,7 +1292,7 @@ class _Tracker:
         done = {}
         pos = 0
         for rod_i, plane, m in self.layout:
-            kind, fr, solver, _, _ = model._rods[rod_i]
+            kind, fr, solver, _, _ = model.rods[rod_i]
             if kind == RADIAL:
                 # the meridian frequencies once per solver; omega_eq^2 = omega_mer^2 - W^2
                 key = (id(solver), m)
@@ -1128,6 +1335,13 @@ class _Tracker:
         return sum(w * h[k] for w, h in zip(self._weights(x), self.history))
 
     def step(self, system, x, lenient: bool = False):
+        """:meth:`_step`; numerical trouble at a trial point refuses the step (None)."""
+        try:
+            return self._step(system, x, lenient)
+        except NumericalError:
+            return None
+
+    def _step(self, system, x, lenient: bool = False):
         """Roots at parameter value x (system = the system there): (s, nutation index).
 
         None when the step is refused (a smaller step may succeed), "restart"
@@ -1141,14 +1355,16 @@ class _Tracker:
         pred = np.array(self._extrapolate(x, 1), dtype=complex)  # a copy: history stays intact
         sp = self._extrapolate(x, 2).copy()
         poles = self._poles(model, self._extrapolate(x, 3))
+        if len(self.history) == 1:
+            self._follow_poles(pred, poles)
         kk = np.zeros(pred.shape)
         # the damped poles factored out, refined from their extrapolation: radial ones per
         # solver in one vectorised solve (roots next to the same pole share it: equal rods
         # share a solver), axial ones in closed form
         requests = {}
         for j, info in enumerate(self.pole):
-            if info is not None and model._rods[info[0]][0] == RADIAL:
-                solver = model._rods[info[0]][2]
+            if info is not None and model.rods[info[0]].kind == RADIAL:
+                solver = model.rods[info[0]].solver
                 keys = requests.setdefault(id(solver), (solver, {}))[1]
                 keys.setdefault((info[1], np.round(sp[j], 9)), []).append(j)
         for solver, keys in requests.values():
@@ -1161,7 +1377,7 @@ class _Tracker:
             if info is None:
                 continue
             i, plane, k = info
-            kind, fr, _, _, _ = model._rods[i]
+            kind, fr, _, _, _ = model.rods[i]
             if kind != RADIAL:
                 sp[j] = _damped_axial_pole(fr, W, fr.rod.damping * model.damping_scale, sp[j])
             kk[j] = k
@@ -1191,8 +1407,10 @@ class _Tracker:
         slopes = np.full(pred.shape, np.nan + 0j)
         slope = self._slope_estimate(x)
         known = np.isfinite(slope)
-        s, ok = _secant(f, pred, np.where(known, pred, pred * (1 + 1e-6) + 1e-9 * W), tol=1e-12, maxit=15,
-                        slope=slope, slopes=slopes)
+        # trial points stay within twice the band (and twice the roots' own moduli)
+        bound = 2.0 * max(self.wmax, float(np.abs(pred).max(initial=0.0)), W)
+        s, ok = _secant(f, pred, np.where(known, pred, pred * (1 + 1e-6) + 1e-9 * W), tol=1e-12,
+                        maxit=15, slope=slope, slopes=slopes, bound=bound)
         if not ok.all() and not lenient:
             return None
         bad = ~ok
@@ -1216,7 +1434,28 @@ class _Tracker:
         d[d <= 1e-8 * np.abs(pred)[:, None]] = np.inf
         sep = np.minimum(d.min(axis=1, initial=np.inf), np.abs(pred))
         moved = np.abs(s - pred) > 0.25 * sep
-        close = live & (np.abs(np.abs(s)[:, None] - poles[None, :]) < 0.02 * np.abs(s)[:, None])
+        if moved.any():
+            moved &= ~self._moved_alike(s, pred, poles, d, sep)
+        # two roots of a block that converged to one (or its mirror image) while they were
+        # apart at the last value: one of them jumped (the pair next to a pole): refused
+        old_s = self.history[-1][1]
+        if old_s.shape == s.shape and n > 1:
+            a2, b2 = s[:, None], s[None, :]
+            dn = np.minimum.reduce([np.abs(b2 - a2), np.abs(b2.conj() - a2), np.abs(-b2 - a2),
+                                    np.abs(-b2.conj() - a2)])
+            ao, bo = old_s[:, None], old_s[None, :]
+            do = np.minimum.reduce([np.abs(bo - ao), np.abs(bo.conj() - ao), np.abs(-bo - ao),
+                                    np.abs(-bo.conj() - ao)])
+            same_block = (self.which[:, None] == self.which[None, :]) & ~np.eye(n, dtype=bool)
+            scale = np.maximum(np.abs(s)[:, None], 1e-300)
+            merged = same_block & (dn <= 1e-7 * scale) & (do > 1e-5 * scale)
+            moved |= merged.any(axis=1)
+        # within 2% of a pole: its order is probed (and it is factored out). A root that has a
+        # pole factored out already and hugs it (SciSpin-1: 1e-4 from its equatorial pole,
+        # 1.4% from the meridian pole of four equal rods) is not disturbed by a second pole at
+        # over 10x that distance (the separation test guards it): within 2% and 10x only
+        rel = np.where(has_pole, np.minimum(0.02, 10 * np.abs(s - sp) / np.maximum(np.abs(s), 1e-300)), 0.02)
+        close = live & (np.abs(np.abs(s)[:, None] - poles[None, :]) < rel[:, None] * np.abs(s)[:, None])
         for j in np.nonzero((moved | close.any(axis=1)) & ~bad)[0]:
             if moved[j]:
                 if not lenient:
@@ -1235,6 +1474,59 @@ class _Tracker:
         if not keep.all():
             self._drop(~keep)
         return self.history[-1][1], self.nutation
+
+    def _follow_poles(self, pred, poles):
+        """First step after a full solve (no history to extrapolate): a root within 10% of a pole
+        is predicted to scale with that pole (in place).
+
+        The constant prediction leaves such a root on the wrong side of a pole that moved
+        (cable-like rods: every frequency ~ W), and the secant from there is repelled to
+        another root (SciSpin-1 below 0.6 rad/s: every first step was refused).
+        """
+        old = self.history[-1][3]
+        if np.shape(old) != np.shape(poles) or not poles.size:
+            return
+        for j in range(pred.size):
+            if self.pole[j] is not None:
+                continue  # a factored pole: predicted at its offset below
+            w = abs(pred[j].imag)
+            q = int(np.argmin(np.abs(old - w)))
+            if w > 0 and old[q] > 0 and abs(old[q] - w) < 0.1 * w:
+                pred[j] = complex(pred[j].real, pred[j].imag * poles[q] / old[q])
+
+    def _moved_alike(self, s, pred, poles, d, sep):
+        """Roots whose difference to their nearest neighbour changed by < a quarter of their separation.
+
+        A root next to a pole (or another root of its block) that moves along with
+        it (cable-like rods: every frequency scales with W) drifts by more than a
+        quarter of its separation per step from a poor prediction (the first step
+        after a full solve is predicted constant) without any risk: a jump to the
+        neighbour, or across it, changes the difference by about the separation.
+        So such a move is accepted when the difference to the binding neighbour
+        (same mirror image) changed by less than a quarter of the separation
+        since the last value. (DERIVATION.md, "Root finding": along a parameter.)
+        """
+        n = s.size
+        out = np.zeros(n, dtype=bool)
+        old_s, old_poles = self.history[-1][1], self.history[-1][3]
+        if old_s.shape != s.shape or np.shape(old_poles) != np.shape(poles):
+            return out
+        k = np.argmin(d, axis=1)
+        for j in range(n):
+            if not np.isfinite(sep[j]) or sep[j] >= abs(pred[j]):
+                continue
+            kj = int(k[j])
+            if kj < n:
+                # the mirror image of root kj nearest root j at the prediction
+                forms = (lambda z: z, np.conj, lambda z: -z, lambda z: -np.conj(z))
+                fm = min(forms, key=lambda f: abs(f(pred[kj]) - pred[j]))
+                new_d, old_d = s[j] - fm(s[kj]), old_s[j] - fm(old_s[kj])
+            else:
+                q = kj - n
+                sgn = 1.0 if abs(1j * poles[q] - pred[j]) <= abs(-1j * poles[q] - pred[j]) else -1.0
+                new_d, old_d = s[j] - sgn * 1j * poles[q], old_s[j] - sgn * 1j * old_poles[q]
+            out[j] = abs(new_d - old_d) <= 0.25 * sep[j]
+        return out
 
     def _origin_pair(self, dets, j, pred, poles, W, m=16):
         """Root j predicted from the zeros of D next to the origin (None where that does not apply).
@@ -1283,7 +1575,7 @@ class _Tracker:
             return True
         q, k = next((int(q), k) for q, k in zip(idx, orders) if k != 0)
         rod_i, plane = self._pole_owner(q)
-        kind, fr, solver, _, _ = model._rods[rod_i]
+        kind, fr, solver, _, _ = model.rods[rod_i]
         W = model.W
         if kind == RADIAL:
             sp = W * solver.damped_pole(poles[q] / W, plane)
@@ -1361,6 +1653,8 @@ def _roots_of(s, nutation, wmax):
 def track_roots(system, path: str, values, max_frequency: float | None = None, check_every: int = 20):
     """Roots of det A along a parameter path, by continuation checked against full solves.
 
+    DERIVATION.md, "Root finding (roots.py)": along a parameter, full solves, gaps.
+
     The first value, every ``check_every``-th and the last are solved from
     scratch (:class:`RootFinder`); in between the roots are continued from
     the previous values (:class:`_Tracker`; a refused step is retried in
@@ -1394,9 +1688,20 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
     -------
     list of (roots, nutation Root, System), int
         Per value: the sorted roots (Im >= 0, ascending), the nutation root and
-        the system; and the number of values solved from scratch.
+        the system (None at a value that could be solved neither by continuation
+        nor from scratch: a gap; :func:`campbell` reports the reasons); and the
+        number of values solved from scratch.
+
+    Raises
+    ------
+    ConfigError
+        Empty, non-finite or non-monotonic values, an unknown path, a band
+        max_frequency that is not finite and positive, check_every < 1.
+    NumericalError
+        No value could be solved.
     """
-    rows, solved, _ = _track(system, path, values, max_frequency, check_every)
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        rows, solved, _, _ = _track(system, path, values, max_frequency, check_every)
     return rows, solved
 
 
@@ -1404,22 +1709,32 @@ def _track(system, path, values, max_frequency, check_every):
     """:func:`track_roots`, and per value the damped ImpedanceModel built there (for reuse)."""
     from ..paths import set_parameter
 
-    values = np.asarray(values, dtype=float)
-    if values.ndim != 1 or values.size == 0 or not np.all(np.isfinite(values)):
-        raise NumericalError(f"track_roots: values of {path} must be a non-empty 1-d array of finite numbers")
-    if int(check_every) < 1:
-        raise NumericalError(f"track_roots: check_every must be >= 1, got {check_every!r}")
-    check_every = int(check_every)
-    systems = [set_parameter(system, path, float(v)) for v in values]
+    values = _sweep_values(values, "track_roots", path)
+    check_every = _check_every(check_every, "track_roots")
+    try:
+        systems = [set_parameter(system, path, float(v)) for v in values]
+    except ConfigError:
+        raise
+    except (KeyError, ValueError, TypeError, IndexError, AttributeError) as err:
+        raise ConfigError("path", f"track_roots: cannot set {path!r}: {err}") from None
     if max_frequency is None:
         max_frequency = RootFinder(systems[-1]).max_frequency
+    max_frequency = _band(max_frequency, "track_roots")
     out = [None] * len(values)     # per value: (internal roots s, blocks, nutation index)
     models = [None] * len(values)  # per value: the damped model of its system
     solved = set()                 # values solved from scratch
 
+    gaps = {}                      # value index -> why it could not be solved
+
     def full(i):
-        finder = RootFinder(systems[i], max_frequency)
-        finder.solve()
+        """A full solve at value i; None (and a gap with its reason) where it fails."""
+        try:
+            finder = RootFinder(systems[i], max_frequency)
+            finder.solve()
+        except NumericalError as err:
+            gaps.setdefault(i, str(err))
+            return None
+        gaps.pop(i, None)
         solved.add(i)
         models[i] = finder.damped
         return finder
@@ -1466,23 +1781,35 @@ def _track(system, path, values, max_frequency, check_every):
     def rescan(lo, hi):
         """Values lo..hi-1 solved from scratch (merged with the continued roots; their nutation)."""
         for k in range(lo, hi):
-            if k not in solved:
-                out[k], _ = union(dict(full(k).found), out[k])
+            if k not in solved and out[k] is not None:
+                fk = full(k)
+                if fk is not None:
+                    out[k], _ = union(dict(fk.found), out[k])
+                else:
+                    gaps.pop(k, None)  # the continued roots stand
 
     def subset(found, idx):
         return {"s": found["s"][idx], "undamped": np.asarray(found["undamped"])[idx], "nutation": -1,
                 "blocks": [found["blocks"][j] for j in idx]}
 
-    finder = full(0)
-    out[0] = dict(finder.found)
-    tracker, last = _Tracker(finder, values[0]), 0
-    for i in range(1, len(values)):
+    tracker, last = None, -1
+    for i in range(len(values)):
+        if tracker is None:
+            # the start, or after a gap: from scratch
+            finder = full(i)
+            if finder is not None:
+                out[i] = dict(finder.found)
+                tracker, last = _Tracker(finder, values[i]), i
+            continue
         res = advance(tracker, values[i - 1], i, values[i])
         if not (i % check_every == 0 or i == len(values) - 1):
             if res is not None:
                 out[i] = state(tracker, res)
                 continue
             finder = full(i)
+            if finder is None:
+                tracker = None  # a gap: the sweep goes on from scratch at the next value
+                continue
             out[i] = dict(finder.found)
             # the nutation identified afresh, continued one value back: another root than the
             # continued nutation there means the identity changed branch in between (a veering
@@ -1513,6 +1840,14 @@ def _track(system, path, values, max_frequency, check_every):
         # a full solve: the union of the fresh roots and the continued ones (the scan can
         # miss a root of a tight cluster next to a pole that the continuation kept)
         finder = full(i)
+        if finder is None:
+            if res is None:
+                tracker = None
+            else:
+                # the checkpoint failed, the continued roots stand (not checked here)
+                gaps.pop(i, None)
+                out[i] = state(tracker, res)
+            continue
         fresh = dict(finder.found)
         merged, _ = union(fresh, state(tracker, res)) if res is not None else (fresh, [])
         out[i] = merged
@@ -1529,23 +1864,73 @@ def _track(system, path, values, max_frequency, check_every):
                 r = advance(back, values[j + 1], j, values[j]) if j not in solved else None
                 if r is None:
                     for k in range(j, last, -1):
-                        if k not in solved:
-                            out[k], _ = union(dict(full(k).found), out[k])
+                        if k not in solved and out[k] is not None:
+                            fk = full(k)
+                            if fk is not None:
+                                out[k], _ = union(dict(fk.found), out[k])
+                            else:
+                                gaps.pop(k, None)  # the continued roots stand
                     break
                 out[j], _ = union(out[j], state(back, r))
         previous, tracker, last = tracker, _Tracker(finder, values[i], found=merged), i
         if res is not None:
             tracker.adopt(previous)
+    if len(gaps) == len(values):
+        raise NumericalError(f"no value of {path} could be solved; at {values[0]:g}: {gaps[0]}")
     rows = []
     for o, sy in zip(out, systems):
+        if o is None:
+            rows.append(None)
+            continue
         roots = _roots_of(o["s"], o["nutation"], max_frequency)
         rows.append((roots, next(r for r in roots if r.kind == "nutation"), sy))
-    return rows, len(solved), models
+    gap_list = [{"value": float(values[i]), "reason": gaps[i]} for i in sorted(gaps)]
+    return rows, len(solved), models, gap_list
+
+
+def _sweep_values(values, who, path):
+    """The sweep's values as a 1-d float array; ConfigError (input) where they are unusable."""
+    try:
+        v = np.asarray(values, dtype=float)
+    except (TypeError, ValueError):
+        raise ConfigError(path, f"{who}: values must be numbers, got {values!r}") from None
+    if v.ndim != 1 or v.size == 0:
+        raise ConfigError(path, f"{who}: values must be a non-empty 1-d array, got shape {v.shape}")
+    if not np.all(np.isfinite(v)):
+        raise ConfigError(path, f"{who}: values must be finite, got {v[~np.isfinite(v)][:3].tolist()}")
+    d = np.diff(v)
+    if v.size > 1 and not (np.all(d > 0) or np.all(d < 0)):
+        raise ConfigError(path, f"{who}: values must be strictly monotonic (a sweep in one direction)")
+    return v
+
+
+def _check_every(check_every, who):
+    try:
+        k = int(check_every)
+    except (TypeError, ValueError):
+        raise ConfigError("check_every", f"{who}: must be an integer >= 1, got {check_every!r}") from None
+    if k < 1 or k != check_every:
+        raise ConfigError("check_every", f"{who}: must be an integer >= 1, got {check_every!r}")
+    return k
+
+
+def _band(max_frequency, who):
+    try:
+        w = float(max_frequency)
+    except (TypeError, ValueError):
+        raise ConfigError("max_frequency", f"{who}: must be a number, got {max_frequency!r}") from None
+    if not np.isfinite(w) or w <= 0:
+        raise ConfigError("max_frequency", f"{who}: must be finite and > 0 rad/s, got {max_frequency!r}")
+    return w
 
 
 
 def campbell(system, spin_rates, max_frequency: float | None = None, check_every: int = 20) -> CampbellResult:
     """Natural frequencies of ``system`` at each spin rate (rad/s), in a fixed band.
+
+    DERIVATION.md, "Root finding (roots.py)": along a parameter. A spin rate
+    that can be solved neither by continuation nor from scratch is a gap
+    (``CampbellResult.gaps``, with its reason); the sweep goes on.
 
     Roots are continued from one spin rate to the next (:func:`track_roots`):
     the first, every ``check_every``-th and the last spin rate are solved
@@ -1569,17 +1954,22 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
     """
     from ..paths import set_parameter
 
-    speeds = np.asarray(spin_rates, dtype=float)
-    if speeds.ndim != 1 or speeds.size == 0 or np.any(~np.isfinite(speeds)) or np.any(speeds <= 0):
-        raise NumericalError("campbell: spin rates must be a non-empty 1-d array of positive values")
-    if int(check_every) < 1:
-        raise NumericalError(f"campbell: check_every must be >= 1, got {check_every!r}")
+    speeds = _sweep_values(spin_rates, "campbell", "spin_rate")
+    if np.any(speeds <= 0):
+        raise ConfigError("spin_rate", "campbell: spin rates must be > 0 rad/s")
+    check_every = _check_every(check_every, "campbell")
     if max_frequency is None:
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
-    rows, full_solves, models = _track(system, "spin_rate", speeds, max_frequency, int(check_every))
-    nutation = []
-    for (roots, nut, sy), model in zip(rows, models):
+    max_frequency = _band(max_frequency, "campbell")
+    with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
+        rows, full_solves, models, gaps = _track(system, "spin_rate", speeds, max_frequency, check_every)
+    nutation, kept = [], []
+    for k, (row, model) in enumerate(zip(rows, models)):
+        if row is None:
+            continue
+        roots, nut, sy = row
+        kept.append(k)
         nutation.append(NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
                                      direction=nutation_direction(nut.s, model or ImpedanceModel(sy))))
-    return CampbellResult(spin_rates=speeds, roots=[r for r, _, _ in rows], nutation=nutation,
-                          full_solves=full_solves)
+    return CampbellResult(spin_rates=speeds[kept], roots=[rows[k][0] for k in kept], nutation=nutation,
+                          full_solves=full_solves, gaps=gaps)
