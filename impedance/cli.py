@@ -84,6 +84,12 @@ def _cmd_frequencies(args):
         print("decoupled rod frequencies (poles of det A), rad/s:")
         for d in out["decoupled"]:
             print(f"  rod {d['rod']} {d['plane']:>10}: " + ", ".join(f"{f:.8g}" for f in d["frequencies"]))
+    c = out.get("certificate")
+    if c:
+        print(f"certificate: {c['zeros_counted']} zeros counted (argument principle), {c['roots_found']} accounted "
+              f"for ({c['decoupled_modes']} decoupled modes; {c['counting']}): "
+              f"{'certified complete' if c['certified'] else 'NOT certified'}, {c['evaluations']} evaluations"
+              + (f"; added {len(c['located'])} root(s) the scan had missed" if c["located"] else ""))
     return 0
 
 
@@ -137,6 +143,12 @@ def _cmd_campbell(args):
     rows = [(f"{w:.6g}", len(rs), f"{n.frequency:.8g}", f"{n.growth_rate:.4e}", n.direction)
             for w, rs, n in zip(result.spin_rates, result.roots, result.nutation)]
     print(table(rows, ["spin rate [rad/s]", "roots", "nutation [rad/s]", "growth rate [1/s]", "direction"]))
+    certs = out.get("certificates") or []
+    if certs:
+        ok = sum(c["certified"] for c in certs)
+        print(f"full solves certified complete (argument principle): {ok} of {len(certs)}"
+              + "".join(f"; {c['spin_rate']:.6g} rad/s: {c['zeros_counted']} counted, {c['roots_found']} found"
+                        for c in certs if not c["certified"]))
     if args.plot:
         print(f"plot: {args.plot}" + (f" (stability limits {', '.join(f'{c:.8g}' for c in critical)} rad/s)"
                                       if critical else ""))

@@ -82,11 +82,15 @@ class FrequencyResult:
     decoupled: list
     max_frequency: float
     method: str = "impedance"
+    certificate: dict | None = None  # completeness certificate (certify.py), set by a full solve
 
     def to_dict(self) -> dict:
-        return {"method": self.method, "roots": [r.to_dict() for r in self.roots],
-                "nutation": self.nutation.to_dict(), "decoupled": self.decoupled,
-                "max_frequency": self.max_frequency}
+        out = {"method": self.method, "roots": [r.to_dict() for r in self.roots],
+               "nutation": self.nutation.to_dict(), "decoupled": self.decoupled,
+               "max_frequency": self.max_frequency}
+        if self.certificate is not None:
+            out["certificate"] = self.certificate
+        return out
 
 
 # -- decoupled frequencies ------------------------------------------------------------
@@ -916,8 +920,12 @@ class RootFinder:
         nut = next(r for r in result if r.kind == "nutation")
         mode = NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
                             direction=nutation_direction(nut.s, self.damped))
-        return FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
-                               max_frequency=self.max_frequency)
+        result = FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
+                                 max_frequency=self.max_frequency)
+        # completeness by the argument principle: located missing roots are added (also to
+        # self.found); a list that cannot be reconciled raises NumericalError (certify.py)
+        from .certify import certified_solve
+        return certified_solve(self, result)
 
 
 def natural_frequencies(system, max_frequency: float | None = None) -> FrequencyResult:
@@ -959,11 +967,15 @@ class CampbellResult:
     nutation: list
     full_solves: int = 0
     method: str = "impedance"
+    certificates: list | None = None  # per full solve: {"spin_rate", **certificate} (certify.py)
 
     def to_dict(self) -> dict:
-        return {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
-                "roots": [[r.to_dict() for r in rs] for rs in self.roots],
-                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves}
+        out = {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
+               "roots": [[r.to_dict() for r in rs] for rs in self.roots],
+               "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves}
+        if self.certificates is not None:
+            out["certificates"] = self.certificates
+        return out
 
     def plot(self, ax=None, critical=()):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
@@ -1396,7 +1408,7 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
         Per value: the sorted roots (Im >= 0, ascending), the nutation root and
         the system; and the number of values solved from scratch.
     """
-    rows, solved, _ = _track(system, path, values, max_frequency, check_every)
+    rows, solved, _, _ = _track(system, path, values, max_frequency, check_every)
     return rows, solved
 
 
@@ -1416,11 +1428,13 @@ def _track(system, path, values, max_frequency, check_every):
     out = [None] * len(values)     # per value: (internal roots s, blocks, nutation index)
     models = [None] * len(values)  # per value: the damped model of its system
     solved = set()                 # values solved from scratch
+    certificates = {}              # per value solved from scratch: its certificate (certify.py)
 
     def full(i):
         finder = RootFinder(systems[i], max_frequency)
-        finder.solve()
+        finder.solve()  # (certified: raises NumericalError if the root list is not complete)
         solved.add(i)
+        certificates[i] = finder.certificate.to_dict()
         models[i] = finder.damped
         return finder
 
@@ -1540,7 +1554,7 @@ def _track(system, path, values, max_frequency, check_every):
     for o, sy in zip(out, systems):
         roots = _roots_of(o["s"], o["nutation"], max_frequency)
         rows.append((roots, next(r for r in roots if r.kind == "nutation"), sy))
-    return rows, len(solved), models
+    return rows, len(solved), models, [{"value": float(values[i]), **certificates[i]} for i in sorted(certificates)]
 
 
 
@@ -1576,10 +1590,11 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
         raise NumericalError(f"campbell: check_every must be >= 1, got {check_every!r}")
     if max_frequency is None:
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
-    rows, full_solves, models = _track(system, "spin_rate", speeds, max_frequency, int(check_every))
+    rows, full_solves, models, certs = _track(system, "spin_rate", speeds, max_frequency, int(check_every))
     nutation = []
     for (roots, nut, sy), model in zip(rows, models):
         nutation.append(NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
                                      direction=nutation_direction(nut.s, model or ImpedanceModel(sy))))
     return CampbellResult(spin_rates=speeds, roots=[r for r, _, _ in rows], nutation=nutation,
-                          full_solves=full_solves)
+                          full_solves=full_solves,
+                          certificates=[{"spin_rate": c.pop("value"), **c} for c in certs])
