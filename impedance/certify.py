@@ -57,7 +57,12 @@ class Certificate:
     decoupled_modes : int
         Zeros of F at decoupled frequencies (within 1e-7 relative) not in the list.
     located : list of complex
-        Zeros the list lacked, found by the search (Im >= 0, rad/s).
+        Zeros the list lacked, found by the search (Im >= 0, rad/s), in the band
+        (after :func:`certified_solve`: the roots it added).
+    above_band : list of complex
+        Zeros found between the band's top max_frequency and the rectangle's
+        (placed up to 2% above it, away from known roots and poles): accounted
+        for, not roots of the band.
     region : tuple of float
         (Re min, Re max, Im max) of the rectangle, rad/s (Im from -Im max).
     """
@@ -69,12 +74,14 @@ class Certificate:
     decoupled_modes: int = 0
     located: list = field(default_factory=list)
     region: tuple = (0.0, 0.0, 0.0)
+    above_band: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         return {"zeros_counted": int(self.zeros_counted), "roots_found": int(self.roots_found),
                 "certified": bool(self.certified), "evaluations": int(self.evaluations),
                 "decoupled_modes": int(self.decoupled_modes),
                 "located": [[float(z.real), float(z.imag)] for z in self.located],
+                "above_band": [[float(z.real), float(z.imag)] for z in self.above_band],
                 "region": {"re": [float(self.region[0]), float(self.region[1])],
                            "im": [-float(self.region[2]), float(self.region[2])]},
                 "counting": "rectangle symmetric about the real axis; a root with Im s > 0 counts "
@@ -124,12 +131,13 @@ def _winding(f, nodes, closed, hmin):
             if previous is not None and round(total) == round(previous):
                 return total, z, v
             previous = total
-            bad[:] = True  # the refinement check: bisect everything once
-        elif previous is not None:
+            # the refinement check: bisect every segment once (those not already below hmin)
+            bad = np.abs(zz[1:] - zz[:-1]) >= hmin
+        else:
             previous = None
+            if np.any(np.abs(zz[1:] - zz[:-1])[bad] < hmin):
+                raise _OnContour()
         seg = np.nonzero(bad)[0]
-        if np.any(np.abs(zz[seg + 1] - zz[seg]) < hmin):
-            raise _OnContour()
         mid = 0.5 * (zz[seg] + zz[seg + 1])
         vm = f(mid)
         z = np.insert(z, seg + 1, mid)
@@ -231,7 +239,8 @@ class _Region:
             d = abs(H - abs(p.imag))
             if d < 0.25 * H and -a < p.real < b:
                 xs += list(p.real + d * np.array([-4, -2, -1, -0.5, 0, 0.5, 1, 2, 4]))
-        xs = np.array(sorted({x for x in xs if -a < x < b}, reverse=True))
+        xs = np.array(sorted({float(x) for x in xs if -a < x < b}, reverse=True))
+        xs = xs[np.concatenate([[True], np.abs(np.diff(xs)) > 1e-6 * (a + b)])]
         top = xs + 1j * H
         left = -a + 1j * np.linspace(H, 0, 17)
         return np.concatenate([right, top, left])
@@ -311,11 +320,13 @@ def certify(system, roots, max_frequency, finder=None, locate=True) -> Certifica
     at_poles = sum((w + m) * _mult(p) for (p, m), w in zip(inner, w_p))
     decoupled = at_poles - sum(_mult(s) for s, nr in zip(listed, near) if nr)
     M = sum(_mult(s) for s in in_box) + at_poles
-    located = []
+    located, above = [], []
     if locate and N > M:
-        located = _locate(D, region, inner, w_p, in_box, N - M)
+        for s in _locate(D, region, inner, w_p, in_box, N - M):
+            (located if s.imag <= wmax * (1 + 1e-12) else above).append(s)
     return Certificate(zeros_counted=N, roots_found=M, certified=(N == M), evaluations=D.evaluations,
-                       decoupled_modes=decoupled, located=located, region=(-region.a, region.b, region.H))
+                       decoupled_modes=decoupled, located=located, region=(-region.a, region.b, region.H),
+                       above_band=above)
 
 
 def _deflated(D, region, inner, w_p, known):
@@ -411,11 +422,11 @@ def certified_solve(finder, result):
     reconciled raises NumericalError (exit 3) naming the counts and what is missing.
     """
     cert = certify(finder.system, result.roots, result.max_frequency, finder=finder)
-    if cert.located:
-        total = cert.roots_found + sum(_mult(s) for s in cert.located)
+    if cert.located or cert.above_band:
+        total = cert.roots_found + sum(_mult(s) for s in cert.located + cert.above_band)
         cert = Certificate(cert.zeros_counted, total, cert.zeros_counted == total, cert.evaluations,
-                           cert.decoupled_modes, cert.located, cert.region)
-        add = [s for s in cert.located if s.imag <= result.max_frequency * (1 + 1e-12)]
+                           cert.decoupled_modes, cert.located, cert.region, cert.above_band)
+        add = list(cert.located)
         result.roots = sorted(result.roots + [Root(s, "rod") for s in add], key=lambda r: (r.s.imag, r.s.real))
         found = getattr(finder, "found", None)
         if found is not None and add:

@@ -89,7 +89,9 @@ def _cmd_frequencies(args):
         print(f"certificate: {c['zeros_counted']} zeros counted (argument principle), {c['roots_found']} accounted "
               f"for ({c['decoupled_modes']} decoupled modes; {c['counting']}): "
               f"{'certified complete' if c['certified'] else 'NOT certified'}, {c['evaluations']} evaluations"
-              + (f"; added {len(c['located'])} root(s) the scan had missed" if c["located"] else ""))
+              + (f"; added {len(c['located'])} root(s) the scan had missed" if c["located"] else "")
+              + (f"; {len(c['above_band'])} zero(s) just above the band (Im s up to {c['region']['im'][1]:.6g})"
+                 if c["above_band"] else ""))
     return 0
 
 

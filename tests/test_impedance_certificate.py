@@ -1,0 +1,177 @@
+"""Roots certified complete: the argument-principle count against independently known root counts."""
+
+import json
+
+import numpy as np
+import pytest
+
+from spinstab import Body, Rod, System, load_system, set_parameter
+from spinstab.cli import main
+from spinstab.impedance import campbell, natural_frequencies
+from spinstab.impedance.certify import certify
+from spinstab.literature import ROTATING_CANTILEVER_TABLE
+from spinstab.modal import ModalModel
+
+from conftest import EXAMPLES
+
+EXAMPLE_FILES = sorted(EXAMPLES.glob("*.toml"))
+SCISPIN = dict(length=20.0, mass_per_length=0.05, bending_stiffness=2.0, root=1.0, tip_mass=0.3)
+
+
+def scispin(spin_rate, damping=0.0):
+    """SciSpin-1: four 20 m wire-like booms with probes (eps 2.5e-4) and an axial magnetometer boom."""
+    rods = tuple(Rod("radial", azimuth_deg=a, damping=damping, **SCISPIN) for a in (0.0, 180.0, 90.0, 270.0)) + (
+        Rod("axial", 4.0, 0.8, 300.0, root=0.9, direction="+3", tip_mass=1.5, damping=damping),)
+    return System(spin_rate=spin_rate, body=Body(450.0, (380.0, 380.0, 420.0)), rods=rods, name="SciSpin-1")
+
+
+def zeros_in_rectangle(ev, certificate):
+    """Eigenvalues inside the certificate's rectangle (both half-planes, as it counts)."""
+    (a, b), (_, H) = certificate["region"]["re"], certificate["region"]["im"]
+    return int(np.sum((ev.real > a) & (ev.real < b) & (np.abs(ev.imag) < H)))
+
+
+def test_rigid_body_has_exactly_its_nutation_pair():
+    # rigid axisymmetric body, fixed translation: det A = I3 (I1^2 s^2 + W^2 (I3 - I1)^2), one pair
+    system = System(spin_rate=2.0, body=Body(100.0, (40.0, 40.0, 60.0)), rods=(), translation="fixed")
+    w = 2.0 * (60.0 - 40.0) / 40.0
+    cert = certify(system, [1j * w], max_frequency=3.0)
+    assert (cert.zeros_counted, cert.roots_found, cert.certified) == (2, 2, True)
+    empty = certify(system, [], max_frequency=3.0)
+    assert not empty.certified and empty.zeros_counted == 2
+    np.testing.assert_allclose(empty.located, [1j * w], rtol=1e-12)
+
+
+@pytest.mark.parametrize("speed", [1, 4, 12])
+def test_single_cantilever_on_heavy_hub_counts_the_tabulated_frequencies(speed):
+    # Hodges-Rutkowski: flap 1-3 and lag 1 of the rotating cantilever (units sqrt(EI/(mu l^4)) = 1),
+    # lag n from the exact omega_lag^2 = omega_flap^2 - W^2; band between flap 2 and lag 3. A hub 1e4
+    # times the rod's inertia barely moves the modes; with the nutation: zeros = 2 (1 + modes below).
+    flap1, flap2, flap3, lag1 = ROTATING_CANTILEVER_TABLE[speed]
+    W = float(speed)
+    lag = np.sqrt(np.array([flap1, flap2, flap3]) ** 2 - W ** 2)
+    band = 0.5 * (flap2 + lag[2])
+    rod = Rod("radial", 1.0, 1.0, 1.0, root=0.0, azimuth_deg=0.0)
+    system = System(spin_rate=W, body=Body(1e4, (1e4, 1e4, 1.3e4)), rods=(rod,), translation="fixed")
+    expected = 1 + sum(f < band for f in (flap1, flap2, flap3, *lag))
+    fr = natural_frequencies(system, max_frequency=band)
+    assert fr.certificate["zeros_counted"] == 2 * expected
+    assert fr.certificate["certified"]
+
+
+@pytest.mark.parametrize("path", EXAMPLE_FILES, ids=lambda p: p.stem)
+def test_bundled_examples_root_lists_are_certified(path):
+    fr = natural_frequencies(load_system(path))
+    c = fr.certificate
+    assert c["certified"] and c["zeros_counted"] == c["roots_found"]
+    # every root in the band stands for one zero (two with its mirror) of the count
+    real = sum(abs(r.s.imag) <= 1e-9 * abs(r.s) for r in fr.roots)
+    listed = 2 * len(fr.roots) - real
+    above = 2 * len(c["above_band"])
+    assert c["zeros_counted"] == listed + c["decoupled_modes"] + above
+
+
+@pytest.mark.parametrize("name", ["prolate_radial_booms", "false_stability_radial_booms"])
+def test_count_equals_converged_modal_model_eigenvalues(name):
+    # an independent count: the eigenvalues of the converged modal model (rotating basis, N = 32)
+    # in the same rectangle, equal rods' decoupled modes included (undamped and damped crafts)
+    system = load_system(EXAMPLES / f"{name}.toml")
+    fr = natural_frequencies(system)
+    ev, _ = ModalModel(system, 32, "rotating").nontrivial_poles()
+    assert fr.certificate["zeros_counted"] == zeros_in_rectangle(ev, fr.certificate)
+
+
+def test_dropped_root_is_detected_and_located():
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    fr = natural_frequencies(system)
+    full = certify(system, fr.roots, fr.max_frequency)
+    assert full.certified and not full.located
+    for k in (0, len(fr.roots) // 2):
+        short = [r for i, r in enumerate(fr.roots) if i != k]
+        cert = certify(system, short, fr.max_frequency)
+        assert not cert.certified and cert.zeros_counted == full.zeros_counted
+        assert cert.roots_found == full.roots_found - 2
+        np.testing.assert_allclose(cert.located, [fr.roots[k].s], rtol=1e-9)
+
+
+def test_equal_rods_decoupled_modes_are_counted():
+    # four equal radial booms: modes exactly at the decoupled frequencies, which det A does not show
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    fr = natural_frequencies(system)
+    c = fr.certificate
+    assert c["decoupled_modes"] > 0 and c["certified"]
+    # without them the list falls short by exactly those modes
+    assert c["zeros_counted"] - c["decoupled_modes"] == 2 * len(fr.roots) - sum(r.s.imag == 0 for r in fr.roots)
+
+
+def test_count_is_stable_when_the_band_edge_moves_between_roots():
+    system = load_system(EXAMPLES / "cable_booms.toml")
+    fr = natural_frequencies(system)
+    top = max(r.frequency for r in fr.roots)
+    a = certify(system, fr.roots, fr.max_frequency)
+    b = certify(system, fr.roots, 0.5 * (top + fr.max_frequency))
+    assert a.certified and b.certified and a.zeros_counted == b.zeros_counted
+
+
+@pytest.mark.parametrize("spin_rate,damping", [(1.0, 0.0), (1.4, 0.0), (1.0, 0.05), (1.4, 0.05)])
+def test_scispin_roots_certified_both_sides_of_its_limit(spin_rate, damping):
+    # SciSpin-1's stability limit is 1.178 rad/s (`spinstab limit`): stable at 1.0, unstable at 1.4
+    fr = natural_frequencies(scispin(spin_rate, damping))
+    c = fr.certificate
+    assert c["certified"] and c["zeros_counted"] == c["roots_found"]
+    assert c["decoupled_modes"] > 0  # the four equal wire booms
+
+
+def test_scispin_count_equals_modal_model_beyond_its_limit_damped():
+    system = scispin(1.4, 0.05)
+    fr = natural_frequencies(system)
+    ev, _ = ModalModel(system, 32, "rotating").nontrivial_poles()
+    assert fr.certificate["zeros_counted"] == zeros_in_rectangle(ev, fr.certificate)
+
+
+def test_campbell_checkpoints_are_certified():
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    W = system.spin_rate
+    res = campbell(system, np.linspace(0.9 * W, 1.1 * W, 5), check_every=2)
+    certs = res.to_dict()["certificates"]
+    assert len(certs) == res.full_solves and all(c["certified"] for c in certs)
+    assert sorted({c["spin_rate"] for c in certs}) == sorted({float(w) for w in res.spin_rates[[0, 2, 4]]})
+
+
+def test_frequencies_json_has_the_certificate(capsys):
+    assert main(["frequencies", str(EXAMPLES / "dual_spin.toml"), "--json"]) == 0
+    c = json.loads(capsys.readouterr().out)["certificate"]
+    assert {"zeros_counted", "roots_found", "certified", "evaluations"} <= set(c)
+    assert c["certified"] and c["evaluations"] > 0
+
+
+def test_a_list_with_a_spurious_root_is_not_certified():
+    system = load_system(EXAMPLES / "dual_spin.toml")
+    fr = natural_frequencies(system)
+    cert = certify(system, list(fr.roots) + [fr.roots[0]], fr.max_frequency)
+    assert not cert.certified and cert.roots_found == cert.zeros_counted + 2
+
+
+def test_cxroots_counts_the_same_zeros():
+    # the Kravanja-Van Barel implementation cxroots (optional), on det A times the pole factors
+    cxroots = pytest.importorskip("cxroots")
+    from spinstab.impedance.roots import CharacteristicFunction, RootFinder
+
+    system = load_system(EXAMPLES / "prolate_radial_booms.toml")
+    fr = natural_frequencies(system)
+    (a, b), (_, H) = fr.certificate["region"]["re"], fr.certificate["region"]["im"]
+    finder = RootFinder(system, fr.max_frequency)
+    D = CharacteristicFunction(finder.damped)
+    poles = [1j * f for d in fr.decoupled for f in d["frequencies"] if f < H]
+    poles += [p.conjugate() for p in poles]
+
+    def F(s):
+        s = np.asarray(s, dtype=complex)
+        v = D(s.ravel()) * np.prod([(s.ravel() - p) / abs(p) for p in poles], axis=0)
+        return v.reshape(s.shape)
+
+    import warnings
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        n = cxroots.Rectangle([a, b], [-H, H]).count_roots(F)
+    assert n == fr.certificate["zeros_counted"]
