@@ -418,7 +418,8 @@ def certified_solve(finder, result):
 
     Sets ``result.certificate`` (dict) and ``finder.certificate`` (Certificate).
     Located zeros with Im s <= max_frequency are appended to ``result.roots``
-    (kind "rod") and to ``finder.found``; a list that still cannot be
+    (kind "rod"), not to ``finder.found`` (the roots a sweep continues: the
+    tracker follows one root of a real pair, see DERIVATION.md); a list that still cannot be
     reconciled raises NumericalError (exit 3) naming the counts and what is missing.
     """
     cert = certify(finder.system, result.roots, result.max_frequency, finder=finder)
@@ -428,12 +429,6 @@ def certified_solve(finder, result):
                            cert.decoupled_modes, cert.located, cert.region, cert.above_band)
         add = list(cert.located)
         result.roots = sorted(result.roots + [Root(s, "rod") for s in add], key=lambda r: (r.s.imag, r.s.real))
-        found = getattr(finder, "found", None)
-        if found is not None and add:
-            blocks = [_block_of(finder, s) for s in add]
-            found["s"] = np.append(found["s"], add)
-            found["undamped"] = np.append(found["undamped"], [1j * abs(s.imag) for s in add])
-            found["blocks"] = list(found["blocks"]) + blocks
     finder.certificate = cert
     result.certificate = cert.to_dict()
     if not cert.certified:
@@ -447,17 +442,3 @@ def certified_solve(finder, result):
             f"modes, located {[complex(round(z.real, 6), round(z.imag, 6)) for z in cert.located]}): {what}")
     return result
 
-
-def _block_of(finder, s):
-    """The decoupled block of A whose determinant vanishes at s (smallest |D_b(s)| / |D_b(s + d)|)."""
-    from .roots import CharacteristicFunction
-    best, arg = np.inf, finder.blocks[0]
-    d = 1e-3 * max(abs(s), finder.W)
-    for b in finder.blocks:
-        Db = CharacteristicFunction(finder.damped, block=b)
-        with np.errstate(all="ignore"):
-            v = np.abs(Db(np.array([s, s + d])))
-        q = v[0] / max(v[1], 1e-300)
-        if q < best:
-            best, arg = q, b
-    return arg
