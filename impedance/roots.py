@@ -942,7 +942,9 @@ def natural_frequencies(system, max_frequency: float | None = None) -> Frequency
     FrequencyResult
         ``roots`` ascending in frequency (s with Im >= 0; Re s is the growth
         rate, negative when damped), ``nutation`` (frequency, growth rate,
-        direction) and ``decoupled`` (the poles, per rod and plane).
+        direction), ``decoupled`` (the poles, per rod and plane) and
+        ``certificate`` (completeness by the argument principle, certify.py;
+        NumericalError if the list cannot be reconciled with the count).
     """
     return RootFinder(system, max_frequency).solve()
 

@@ -81,7 +81,8 @@ def test_frequencies_method_modal_json_contract(capsys):
     assert {d["plane"] for d in data["decoupled"]} == {"meridian", "equatorial"}
     code, exact_out, _ = run(capsys, "frequencies", PROLATE, "--json")
     exact = json.loads(exact_out)
-    assert set(exact) <= set(data)
+    # (the exact model's completeness certificate has no modal counterpart: an eigenvalue list is complete)
+    assert set(exact) - {"certificate"} <= set(data)
     assert nut["frequency"] == pytest.approx(exact["nutation"]["frequency"], rel=1e-6)
     # the coupled roots of the exact model are all among the modal ones
     modal_s = [complex(*r["s"]) for r in data["roots"]]
