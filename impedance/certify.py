@@ -213,11 +213,13 @@ class _Region:
         a = 0.9 * wmax if not taus else min(0.9 * wmax, 0.45 / max(taus))
         self.a, self.b = a, 0.9 * wmax
         pts = np.array(list(known) + [p for p, _ in poles], dtype=complex)
-        # the top edge in [W_max, 1.02 W_max], farthest from every known root and pole
-        cand = wmax * (1 + np.linspace(1e-3, 0.02, 40))
+        # the top edge in [W_max, 1.02 W_max]: the lowest place at least 1e-3 W_max (or half the
+        # largest distance available) from every known root and pole (the lower, the fewer zeros
+        # above the band it takes in, each of which costs a search)
+        cand = wmax * (1 + np.linspace(5e-4, 0.02, 40))
         if pts.size:
             d = np.min(np.abs(cand[:, None] - np.abs(pts.imag)[None, :]), axis=1)
-            self.H = float(cand[np.argmax(d)])
+            self.H = float(cand[np.argmax(d >= min(1e-3 * wmax, 0.5 * d.max()))])
         else:
             self.H = float(cand[0])
         self.W = W

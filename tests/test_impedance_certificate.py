@@ -175,3 +175,59 @@ def test_cxroots_counts_the_same_zeros():
         warnings.simplefilter("ignore")
         n = cxroots.Rectangle([a, b], [-H, H]).count_roots(F)
     assert n == fr.certificate["zeros_counted"]
+
+
+def _supercritical_axial_craft(damping):
+    # an axial boom spinning above its own first bending frequency (with tip mass), two radial booms
+    rods = (Rod("axial", 3.0, 0.5, 20.0, root=0.5, direction="+3", tip_mass=0.5, damping=damping),
+            Rod("radial", 3.0, 0.4, 40.0, root=0.6, azimuth_deg=0.0, damping=damping),
+            Rod("radial", 3.0, 0.4, 40.0, root=0.6, azimuth_deg=180.0, damping=damping))
+    return System(spin_rate=3.0, body=Body(100.0, (50.0, 55.0, 80.0)), rods=rods)
+
+
+def _unsymmetric(translation, damping):
+    from test_impedance_system import unsymmetric_craft
+    return unsymmetric_craft(translation, damping)
+
+
+@pytest.mark.parametrize("make", [
+    lambda: _unsymmetric("free", 0.02),                       # rotor, h != 0, two unequal pairs, damped
+    lambda: _unsymmetric("fixed", 0.02),                      # fixed translation: decoupled modes of pairs
+    lambda: _supercritical_axial_craft(0.01),                 # growing rod mode (damped pole in Re s > 0)
+    lambda: set_parameter(load_system(EXAMPLES / "axial_booms.toml"), "spin_rate", 2.0),
+], ids=["unsymmetric-free-damped", "unsymmetric-fixed-damped", "supercritical-axial-damped", "axial-2"])
+def test_count_equals_modal_model_on_a_battery(make):
+    system = make()
+    fr = natural_frequencies(system)
+    ev, _ = ModalModel(system, 32, "rotating").nontrivial_poles()
+    assert fr.certificate["certified"]
+    assert fr.certificate["zeros_counted"] == zeros_in_rectangle(ev, fr.certificate)
+
+
+def test_second_real_root_of_a_pair_is_located_and_listed():
+    # past the six-rod craft's limit (0.639 rad/s) the damped nutation pair is real, +-0.01629;
+    # the scan brackets s > 0 only: the certificate locates the negative one and it is listed
+    from conftest import six_rod_craft
+    fr = natural_frequencies(set_parameter(six_rod_craft(), "spin_rate", 0.99), max_frequency=3.0)
+    real = sorted(r.s.real for r in fr.roots if r.s.imag == 0)
+    assert len(real) == 2 and real[0] < 0 < real[1]
+    np.testing.assert_allclose(fr.certificate["located"], [[real[0], 0.0]], rtol=1e-9)
+    assert fr.certificate["certified"]
+
+
+def test_unreconciled_count_exits_3_naming_what_is_missing(monkeypatch, write_toml, capsys):
+    # fault injection: a search that locates nothing leaves the six-rod craft's list at 0.99 rad/s
+    # one real root short (see above); the solve must not return the short list
+    import spinstab.impedance.certify as certify_module
+    monkeypatch.setattr(certify_module, "_locate", lambda *args: [])
+    radial = ("kind = 'radial'\nlength = 5.0\nmass_per_length = 0.25\nbending_stiffness = 30.0\nroot = 0.8\n"
+              "tip_mass = 0.2\ndamping = 0.01\n")
+    axial = "kind = 'axial'\nlength = 2.0\nmass_per_length = 0.5\nbending_stiffness = 400.0\ntip_mass = 0.1\n" \
+            "damping = 0.01\n"
+    text = "spin_rate = 0.99\n[body]\nmass = 300.0\ninertia = [250.0, 260.0, 230.0]\n"
+    text += "".join(f"[[rods]]\n{radial}azimuth_deg = {a}\n" for a in (0.0, 90.0, 180.0, 270.0))
+    text += f"[[rods]]\n{axial}root = 0.6\ndirection = '+3'\n[[rods]]\n{axial}root = -0.6\ndirection = '-3'\n"
+    path = write_toml(text)
+    assert main(["frequencies", str(path), "--max-frequency", "3.0", "--json"]) == 3
+    err = capsys.readouterr().err
+    assert "not certified complete: 18 zeros counted" in err and "1 zero(s) of det A not located" in err
