@@ -65,6 +65,8 @@ class Certificate:
         for, not roots of the band.
     region : tuple of float
         (Re min, Re max, Im max) of the rectangle, rad/s (Im from -Im max).
+    listed_outside : int
+        Listed roots outside the rectangle (e.g. overdamped, Re s < Re min): not counted.
     """
 
     zeros_counted: int
@@ -75,6 +77,7 @@ class Certificate:
     located: list = field(default_factory=list)
     region: tuple = (0.0, 0.0, 0.0)
     above_band: list = field(default_factory=list)
+    listed_outside: int = 0
 
     def to_dict(self) -> dict:
         return {"zeros_counted": int(self.zeros_counted), "roots_found": int(self.roots_found),
@@ -82,6 +85,7 @@ class Certificate:
                 "decoupled_modes": int(self.decoupled_modes),
                 "located": [[float(z.real), float(z.imag)] for z in self.located],
                 "above_band": [[float(z.real), float(z.imag)] for z in self.above_band],
+                "listed_outside": int(self.listed_outside),
                 "region": {"re": [float(self.region[0]), float(self.region[1])],
                            "im": [-float(self.region[2]), float(self.region[2])]},
                 "counting": "rectangle symmetric about the real axis; a root with Im s > 0 counts "
@@ -146,11 +150,13 @@ def _winding(f, nodes, closed, hmin):
                          f"after 40 refinements ({z.size} points)")
 
 
-def _decoupled_poles(finder, limit):
+def _decoupled_poles(finder, limit, reach):
     """Distinct damped decoupled frequencies p (Im >= 0, |Im| <= limit) and their counts m_p.
 
-    Every rod and plane, all modes up to ``limit`` rad/s (not only the three
-    :func:`decoupled_frequencies` lists); equal rods give equal values.
+    Every rod and plane, all modes whose undamped frequency is below ``reach``
+    rad/s (not only the three :func:`decoupled_frequencies` lists: a damped
+    pole has |p| ~ its undamped frequency, so ``reach`` >= the largest |s| of
+    the rectangle takes in every pole inside it); equal rods give equal values.
     """
     W = finder.W
     model = finder.damped
@@ -162,21 +168,21 @@ def _decoupled_poles(finder, limit):
                 count = 4
                 while True:
                     w = W * usolver.decoupled(plane, count)
-                    if w[-1] > 1.5 * limit or count > 256:
+                    if w[-1] > reach or count > 256:
                         break
                     count *= 2
-                for wk in w[w <= 1.5 * limit]:
+                for wk in w[w <= reach]:
                     vals.append(W * solver.damped_pole(wk / W, plane))
         else:
             from .roots import _axial_bending_frequencies
             count = 4
             while True:
                 wn = _axial_bending_frequencies(fr, count)
-                if wn[-1] - W > 1.5 * limit or count > 256:
+                if wn[-1] - W > reach or count > 256:
                     break
                 count *= 2
             tau = fr.rod.damping * model.damping_scale
-            for w in wn[np.abs(wn - W) <= 1.5 * limit]:
+            for w in wn[np.abs(wn - W) <= reach]:
                 vals += [x for x in damped_axial_poles(w, W, tau) if x.imag >= 0]
     vals = sorted(vals, key=lambda x: (x.imag, x.real))
     poles = []
@@ -209,9 +215,14 @@ class _Region:
 
     def __init__(self, finder, wmax, known, poles):
         W = finder.W
+        # 0.6 W_max either side of the imaginary axis (growth rates of unstable roots are below
+        # the rigid nutation's modulus, W_max >= 2 |rigid nutation| by default), widened to take
+        # in the listed roots (up to 0.9 W_max), left of -1/(2 tau) never (accumulation point)
         taus = [r.damping for r in finder.system.rods if r.damping > 0]
-        a = 0.9 * wmax if not taus else min(0.9 * wmax, 0.45 / max(taus))
-        self.a, self.b = a, 0.9 * wmax
+        re = np.array([s.real for s in known] + [0.0])
+        a = min(0.9 * wmax, max(0.6 * wmax, -1.2 * re.min()))
+        self.a = a if not taus else min(a, 0.45 / max(taus))
+        self.b = min(0.9 * wmax, max(0.6 * wmax, 1.2 * re.max()))
         pts = np.array(list(known) + [p for p, _ in poles], dtype=complex)
         # the top edge in [W_max, 1.02 W_max]: the lowest place at least 1e-3 W_max (or half the
         # largest distance available) from every known root and pole (the lower, the fewer zeros
@@ -299,7 +310,7 @@ def certify(system, roots, max_frequency, finder=None, locate=True) -> Certifica
     wmax = float(max_frequency)
     D = _Counter(finder)
     listed = _as_complex(roots)
-    poles = _decoupled_poles(finder, 1.05 * wmax)
+    poles = _decoupled_poles(finder, 1.05 * wmax, 1.45 * wmax)
     region = _Region(finder, wmax, listed, poles)
     N_D = _count(D, region)
     # the poles in the rectangle: winding of D on a small circle around each (its local order
@@ -308,10 +319,10 @@ def certify(system, roots, max_frequency, finder=None, locate=True) -> Certifica
     P = sum(m * _mult(p) for p, m in inner)
     N = N_D + P
     w_p = []
-    for p, m in inner:
-        r = POLE_RADIUS * max(abs(p), 1e-3 * region.W)
-        v = D(_circle(p, r))
-        w_p.append(int(round(np.angle(np.roll(v, -1) / v).sum() / (2 * np.pi))))
+    if inner:  # (all circles in one evaluation)
+        v = D(np.concatenate([_circle(p, POLE_RADIUS * max(abs(p), 1e-3 * region.W)) for p, _ in inner]))
+        for vp in v.reshape(len(inner), -1):
+            w_p.append(int(round(np.angle(np.roll(vp, -1) / vp).sum() / (2 * np.pi))))
     def in_disk(s, p):
         return abs(s - p) <= POLE_RADIUS * max(abs(p), 1e-3 * region.W)
 
@@ -325,10 +336,12 @@ def certify(system, roots, max_frequency, finder=None, locate=True) -> Certifica
     located, above = [], []
     if locate and N > M:
         for s in _locate(D, region, inner, w_p, in_box, N - M):
+            if not finder.damped_any and abs(s.real) <= 1e-12 * abs(s):
+                s = complex(0.0, s.imag)  # undamped: on the imaginary axis (round-off off it)
             (located if s.imag <= wmax * (1 + 1e-12) else above).append(s)
     return Certificate(zeros_counted=N, roots_found=M, certified=(N == M), evaluations=D.evaluations,
                        decoupled_modes=decoupled, located=located, region=(-region.a, region.b, region.H),
-                       above_band=above)
+                       above_band=above, listed_outside=sum(not region.inside(s) for s in listed))
 
 
 def _deflated(D, region, inner, w_p, known):
@@ -428,7 +441,7 @@ def certified_solve(finder, result):
     if cert.located or cert.above_band:
         total = cert.roots_found + sum(_mult(s) for s in cert.located + cert.above_band)
         cert = Certificate(cert.zeros_counted, total, cert.zeros_counted == total, cert.evaluations,
-                           cert.decoupled_modes, cert.located, cert.region, cert.above_band)
+                           cert.decoupled_modes, cert.located, cert.region, cert.above_band, cert.listed_outside)
         add = list(cert.located)
         result.roots = sorted(result.roots + [Root(s, "rod") for s in add], key=lambda r: (r.s.imag, r.s.real))
     finder.certificate = cert
