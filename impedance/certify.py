@@ -363,29 +363,37 @@ def _deflated(D, region, inner, w_p, known):
 
 
 def _rect_count(G, lo, hi, hmin):
-    """Zeros of G in the rectangle with corners lo, hi (closed contour, adaptive)."""
+    """Zeros of G in the rectangle with corners lo, hi (closed contour, adaptive); and its samples."""
     x0, y0, x1, y1 = lo.real, lo.imag, hi.real, hi.imag
     n = 9
     t = np.linspace(0, 1, n)[:-1]
     nodes = np.concatenate([x0 + (x1 - x0) * t + 1j * y0, x1 + 1j * (y0 + (y1 - y0) * t),
                             x1 - (x1 - x0) * t + 1j * y1, x0 + 1j * (y1 - (y1 - y0) * t)])
-    total, _, _ = _winding(G, nodes, True, hmin)
-    return int(round(total / 2))
+    total, z, v = _winding(G, nodes, True, hmin)
+    return int(round(total / 2)), z, v
 
 
 def _locate(D, region, inner, w_p, known, missing):
     """Zeros of D in the rectangle that ``known`` lacks (``missing`` of them counted), Im >= 0.
 
-    Kravanja-Van Barel style: the rectangle (upper half, bottom edge slightly
-    below the real axis) is quartered while a piece holds zeros of the deflated
-    function G and is larger than 1/64 of the band; in each piece secant
-    iterations on G from its centre, each zero found divided out in turn.
+    Kravanja-Van Barel style: a piece of the rectangle's upper half (bottom
+    edge slightly below the real axis) that holds zeros of the deflated
+    function G (counted on its boundary) is first tried by secant iterations
+    on G from the boundary sample of smallest |G| (a zero close to an edge)
+    and from its centre; a piece whose zeros are not all found so is
+    quartered, down to 1/64 of the band. Each zero found is polished on D
+    and divided out of G before the next count.
     """
     from .roots import _plain, _secant
 
     found = []
     H = region.H
     hmin = 1e-9 * H
+
+    def new_zero(s):
+        return region.inside(complex(s.real, abs(s.imag))) and all(
+            abs(complex(s.real, abs(s.imag)) - f) > 1e-9 * abs(f) for f in found)
+
     todo = [(complex(-region.a, -1e-3 * H), complex(region.b, H), 0)]
     for _ in range(400):
         if not todo or sum(_mult(s) for s in found) >= missing:
@@ -393,7 +401,7 @@ def _locate(D, region, inner, w_p, known, missing):
         lo, hi, depth = todo.pop()
         G = _deflated(D, region, inner, w_p, list(known) + found)
         try:
-            c = _rect_count(G, lo, hi, hmin)
+            c, z, v = _rect_count(G, lo, hi, hmin)
         except _OnContour:
             # move the cut: the same piece slightly enlarged
             d = 0.0123 * (hi - lo)
@@ -402,21 +410,30 @@ def _locate(D, region, inner, w_p, known, missing):
         if c <= 0:
             continue
         size = max((hi - lo).real, (hi - lo).imag)
-        if c == 1 or size < H / 64 or depth > 8:
-            for _ in range(c):
-                G = _deflated(D, region, inner, w_p, list(known) + found)
-                mid = 0.5 * (lo + hi)
-                s, ok = _secant(_plain(G), mid, mid + 0.01 * size, tol=1e-13)
-                if not ok or not (lo.real - size <= s.real <= hi.real + size):
-                    break
-                # polish on D itself (the division by near roots only conditioned the start)
-                s2, ok2 = _secant(_plain(D), s, s * (1 + 1e-8), tol=1e-14)
-                if ok2 and abs(s2 - s) <= 1e-6 * abs(s):
-                    s = s2
-                s = complex(s.real, abs(s.imag))
-                if abs(s.imag) <= REAL_RTOL * abs(s):
-                    s = complex(s.real, 0.0)
-                found.append(s)
+        got, inside = 0, 0
+        for seed in (z[np.argmin(np.abs(v))], 0.5 * (lo + hi)):
+            if got >= c:
+                break
+            G = _deflated(D, region, inner, w_p, list(known) + found)
+            s, ok = _secant(_plain(G), seed, seed + 1e-3 * size * (1 + 1j), tol=1e-13)
+            if not ok or not np.isfinite(s) or not new_zero(s):
+                continue
+            # polish on D itself (the division by near roots only conditioned the start)
+            s2, ok2 = _secant(_plain(D), s, s * (1 + 1e-8), tol=1e-14)
+            if ok2 and abs(s2 - s) <= 1e-6 * abs(s):
+                s = s2
+            s = complex(s.real, abs(s.imag))
+            if abs(s.imag) <= REAL_RTOL * abs(s):
+                s = complex(s.real, 0.0)
+            found.append(s)
+            got += 1
+            inside += lo.real <= s.real <= hi.real and lo.imag <= s.imag <= hi.imag
+        if inside >= c:
+            continue
+        if got:
+            todo.append((lo, hi, depth))  # counted again with the new zeros divided out
+            continue
+        if size < H / 64 or depth > 8:
             continue
         # quarter at off-centre cuts (centre lines would run along the axes, where roots sit)
         xm = lo.real + 0.4817 * (hi - lo).real
