@@ -244,3 +244,38 @@ def test_search_from_an_empty_list_rebuilds_every_scanned_root(name):
         return (round(s.imag, 9), s.real)
     np.testing.assert_allclose(sorted(cert.located, key=key), sorted((r.s for r in fr.roots), key=key),
                                rtol=1e-12)
+
+
+def test_scispin_roots_next_to_fourth_rod_modes_are_located():
+    # SciSpin-1 at 0.3 rad/s, band 3 rad/s: the radial booms' fourth decoupled frequencies (~2.90 rad/s)
+    # are in the band, beyond the three per plane the scan refines its grid around; the certificate
+    # counts every mode and locates the four roots the scan missed: zeros of det A (smallest singular
+    # value of A), listed, and the count equals the modal model's eigenvalues in the rectangle
+    from spinstab.impedance import ImpedanceModel
+    system = scispin(0.3)
+    fr = natural_frequencies(system, max_frequency=3.0)
+    c = fr.certificate
+    assert c["certified"] and len(c["located"]) == 4
+    s = np.array([complex(*z) for z in c["located"]])
+    assert np.all((s.imag > 2.9) & (s.imag < 2.92))
+    sv = np.linalg.svd(ImpedanceModel(system).active(s), compute_uv=False)
+    assert np.all(sv[:, -1] <= 1e-9 * sv[:, 0])
+    listed = np.array([r.s for r in fr.roots])
+    assert all(np.min(np.abs(listed - z)) == 0 for z in s)
+    ev, _ = ModalModel(system, 32, "rotating").nontrivial_poles()
+    assert c["zeros_counted"] == zeros_in_rectangle(ev, c)
+
+
+def test_damped_root_below_the_band_top_from_an_undamped_one_above_is_located():
+    # six-rod craft at 1.3085 rad/s, band 9 rad/s: a rod mode above 9 rad/s undamped has its damped
+    # frequency below it (-0.337 + 8.998j); the scan starts from undamped roots in the band only
+    from conftest import six_rod_craft
+    from spinstab.impedance import ImpedanceModel
+    system = set_parameter(six_rod_craft(), "spin_rate", 1.3085)
+    fr = natural_frequencies(system, max_frequency=9.0)
+    c = fr.certificate
+    assert c["certified"] and len(c["located"]) == 1
+    s = complex(*c["located"][0])
+    assert s.imag < 9.0 and s.real < -0.3
+    sv = np.linalg.svd(ImpedanceModel(system).active(np.array([s])), compute_uv=False)
+    assert sv[0, -1] <= 1e-9 * sv[0, 0]
