@@ -25,6 +25,8 @@ from ..errors import NumericalError
 from ..results import Root
 from ..system import RADIAL
 from .axial import damped_axial_poles
+# the root finder's kernels used here (one place to adjust if roots.py is split into modules)
+from .roots import CharacteristicFunction, RootFinder, _axial_bending_frequencies, _plain, _secant
 
 #: relative tolerance below which a root counts as real (it and its mirror conj s are one zero)
 REAL_RTOL = 1e-9
@@ -96,7 +98,6 @@ class _Counter:
     """D(s) of the damped model with an evaluation counter (vectorised, complex)."""
 
     def __init__(self, finder):
-        from .roots import CharacteristicFunction
         self.D = CharacteristicFunction(finder.damped)
         self.evaluations = 0
 
@@ -161,7 +162,7 @@ def _decoupled_poles(finder, limit, reach):
     W = finder.W
     model = finder.damped
     vals = []
-    for (kind, fr, solver, _, _), undamped in zip(model._rods, finder.undamped._rods):
+    for (kind, fr, solver, _, _), undamped in zip(_rods(model), _rods(finder.undamped)):
         if kind == RADIAL:
             usolver = undamped[2]
             for plane in ("meridian", "equatorial"):
@@ -174,7 +175,6 @@ def _decoupled_poles(finder, limit, reach):
                 for wk in w[w <= reach]:
                     vals.append(W * solver.damped_pole(wk / W, plane))
         else:
-            from .roots import _axial_bending_frequencies
             count = 4
             while True:
                 wn = _axial_bending_frequencies(fr, count)
@@ -195,6 +195,11 @@ def _decoupled_poles(finder, limit, reach):
         else:
             poles.append([x, 1])
     return [(p, m) for p, m in poles if abs(p.imag) <= limit]
+
+
+def _rods(model):
+    """The model's rods as (kind, frame, solver, mass, T) records."""
+    return getattr(model, "rods", None) or model._rods
 
 
 def _as_complex(roots):
@@ -304,8 +309,6 @@ def certify(system, roots, max_frequency, finder=None, locate=True) -> Certifica
         Never raises for an incomplete list: ``certified`` is False and
         ``located`` holds the missing zeros that were found.
     """
-    from .roots import RootFinder
-
     finder = finder or RootFinder(system, max_frequency)
     wmax = float(max_frequency)
     D = _Counter(finder)
@@ -384,8 +387,6 @@ def _locate(D, region, inner, w_p, known, missing):
     quartered, down to 1/64 of the band. Each zero found is polished on D
     and divided out of G before the next count.
     """
-    from .roots import _plain, _secant
-
     found = []
     H = region.H
     hmin = 1e-9 * H
