@@ -104,6 +104,7 @@ class FrequencyResult:
     #: growing roots that are not the nutation (rod modes of supercritical axial rods):
     #: dicts {"s": [Re, Im], "rods": [rod indices]}
     growing_rod_modes: list = field(default_factory=list)
+    certificate: dict | None = None  # completeness certificate (certify.py), set by a full solve
 
     def to_dict(self) -> dict:
         d = {"method": self.method, "roots": [r.to_dict() for r in self.roots],
@@ -111,6 +112,8 @@ class FrequencyResult:
              "max_frequency": self.max_frequency}
         if self.growing_rod_modes:
             d["growing_rod_modes"] = self.growing_rod_modes
+        if self.certificate is not None:
+            d["certificate"] = self.certificate
         return d
 
 
@@ -1050,8 +1053,12 @@ class RootFinder:
         if st.supercritical_rods:
             growing = [{"s": [float(s_all[k].real), float(abs(s_all[k].imag))],
                         "rods": list(st.supercritical_rods)} for k in ident.growing_other]
-        return FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
-                               max_frequency=self.max_frequency, growing_rod_modes=growing)
+        result = FrequencyResult(roots=result, nutation=mode, decoupled=self.decoupled,
+                                 max_frequency=self.max_frequency, growing_rod_modes=growing)
+        # completeness by the argument principle: located missing roots are added; a list that
+        # cannot be reconciled raises NumericalError (certify.py; DERIVATION.md, "Certified completeness")
+        from .certify import certified_solve
+        return certified_solve(self, result)
 
 
 def nutation(system) -> NutationMode:
@@ -1128,7 +1135,9 @@ def natural_frequencies(system, max_frequency: float | None = None) -> Frequency
     FrequencyResult
         ``roots`` ascending in frequency (s with Im >= 0; Re s is the growth
         rate, negative when damped), ``nutation`` (frequency, growth rate,
-        direction) and ``decoupled`` (the poles, per rod and plane).
+        direction), ``decoupled`` (the poles, per rod and plane) and
+        ``certificate`` (completeness by the argument principle, certify.py;
+        NumericalError if the list cannot be reconciled with the count).
     """
     if max_frequency is not None:
         max_frequency = _band(max_frequency, "natural_frequencies")
@@ -1163,12 +1172,16 @@ class CampbellResult:
     full_solves: int = 0
     method: str = "impedance"
     gaps: list = field(default_factory=list)
+    certificates: list | None = None  # per full solve: {"spin_rate", **certificate} (certify.py)
 
     def to_dict(self) -> dict:
-        return {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
-                "roots": [[r.to_dict() for r in rs] for rs in self.roots],
-                "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves,
-                "gaps": list(self.gaps)}
+        out = {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
+               "roots": [[r.to_dict() for r in rs] for rs in self.roots],
+               "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves,
+               "gaps": list(self.gaps)}
+        if self.certificates is not None:
+            out["certificates"] = self.certificates
+        return out
 
     def plot(self, ax=None, critical=()):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
@@ -1701,7 +1714,7 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
         No value could be solved.
     """
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        rows, solved, _, _ = _track(system, path, values, max_frequency, check_every)
+        rows, solved, _, _, _ = _track(system, path, values, max_frequency, check_every)
     return rows, solved
 
 
@@ -1723,19 +1736,22 @@ def _track(system, path, values, max_frequency, check_every):
     out = [None] * len(values)     # per value: (internal roots s, blocks, nutation index)
     models = [None] * len(values)  # per value: the damped model of its system
     solved = set()                 # values solved from scratch
+    certificates = {}              # per value solved from scratch: its certificate (certify.py)
 
     gaps = {}                      # value index -> why it could not be solved
 
     def full(i):
-        """A full solve at value i; None (and a gap with its reason) where it fails."""
+        """A full solve at value i (certified); None (and a gap with its reason) where it fails."""
         try:
             finder = RootFinder(systems[i], max_frequency)
-            finder.solve()
+            finder.solve()  # certified: raises NumericalError if the root list is not complete
         except NumericalError as err:
             gaps.setdefault(i, str(err))
             return None
         gaps.pop(i, None)
         solved.add(i)
+        cert = getattr(finder, "certificate", None)  # (none for a craft without rods)
+        certificates[i] = cert.to_dict() if cert is not None else None
         models[i] = finder.damped
         return finder
 
@@ -1885,7 +1901,8 @@ def _track(system, path, values, max_frequency, check_every):
         roots = _roots_of(o["s"], o["nutation"], max_frequency)
         rows.append((roots, next(r for r in roots if r.kind == "nutation"), sy))
     gap_list = [{"value": float(values[i]), "reason": gaps[i]} for i in sorted(gaps)]
-    return rows, len(solved), models, gap_list
+    certs = [{"value": float(values[i]), **certificates[i]} for i in sorted(certificates) if certificates[i]]
+    return rows, len(solved), models, gap_list, certs
 
 
 def _sweep_values(values, who, path):
@@ -1962,7 +1979,7 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
     max_frequency = _band(max_frequency, "campbell")
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        rows, full_solves, models, gaps = _track(system, "spin_rate", speeds, max_frequency, check_every)
+        rows, full_solves, models, gaps, certs = _track(system, "spin_rate", speeds, max_frequency, check_every)
     nutation, kept = [], []
     for k, (row, model) in enumerate(zip(rows, models)):
         if row is None:
@@ -1972,4 +1989,5 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
         nutation.append(NutationMode(frequency=nut.frequency, growth_rate=nut.growth_rate,
                                      direction=nutation_direction(nut.s, model or ImpedanceModel(sy))))
     return CampbellResult(spin_rates=speeds[kept], roots=[rows[k][0] for k in kept], nutation=nutation,
-                          full_solves=full_solves, gaps=gaps)
+                          full_solves=full_solves, gaps=gaps,
+                          certificates=[{"spin_rate": c.pop("value"), **c} for c in certs])
