@@ -470,14 +470,34 @@ class RootFinder:
         self.damped_any = any(r.damping > 0 for r in system.rods)
         self.blocks = decoupled_blocks(self.undamped)
         self.root_blocks = []
-        self.decoupled = decoupled_frequencies(system, model=self.undamped)
+        wr = self.rigid_nutation_frequency()
+        self.max_frequency = float(max_frequency) if max_frequency else float(
+            max(3.0 * self.W, 2.0 * abs(wr)))
+        self.decoupled = self._covering_decoupled()
         self.poles = sorted(f for d in self.decoupled for f in d["frequencies"])
         self._pole_array = np.array(self.poles, dtype=float)
         self._damped_pole_cache = {}
         self._poles_near_cache = {}
-        wr = self.rigid_nutation_frequency()
-        self.max_frequency = float(max_frequency) if max_frequency else float(
-            max(3.0 * self.W, 2.0 * abs(wr)))
+
+    #: the decoupled frequencies of every rod and plane are listed up to this multiple of the
+    #: band (at least three per plane): every pole in the band is known to the scan, the
+    #: tracker and the certificate, also after the poles of a sweep have moved down a little
+    POLE_COVER = 1.5
+
+    def _covering_decoupled(self):
+        """Decoupled frequencies per rod and plane, enough of them to pass POLE_COVER x the band.
+
+        A fixed three per plane missed the fourth radial poles of long wire booms
+        (SciSpin-1 at 0.3 rad/s with a 3 rad/s band): the roots beside them were
+        not found.
+        """
+        count = 3
+        while True:
+            dec = decoupled_frequencies(self.system, count=count, model=self.undamped)
+            lowest_top = min(max(d["frequencies"]) for d in dec) if dec else np.inf
+            if lowest_top >= self.POLE_COVER * self.max_frequency or count >= 200:
+                return dec
+            count = max(count + 1, int(np.ceil(count * 1.5)))
 
     def rigid_nutation_frequency(self) -> complex:
         """Nutation root of the rigid composite (rad/s): s^2 = -det(K0 W^2 ...)/det(J12) form.

@@ -246,23 +246,30 @@ def test_search_from_an_empty_list_rebuilds_every_scanned_root(name):
                                rtol=1e-12)
 
 
-def test_scispin_roots_next_to_fourth_rod_modes_are_located():
+def test_scispin_roots_next_to_fourth_rod_modes_are_found_and_counted():
     # SciSpin-1 at 0.3 rad/s, band 3 rad/s: the radial booms' fourth decoupled frequencies (~2.90 rad/s)
-    # are in the band, beyond the three per plane the scan refines its grid around; the certificate
-    # counts every mode and locates the four roots the scan missed: zeros of det A (smallest singular
-    # value of A), listed, and the count equals the modal model's eigenvalues in the rectangle
+    # are in the band. With three decoupled frequencies per plane the scan missed the four roots
+    # beside them and the certificate located them; the decoupled frequencies now cover the band, the
+    # scan finds them itself: zeros of det A (smallest singular value of A), listed, nothing left to
+    # locate, and the count equals the modal model's eigenvalues in the rectangle
     from spinstab.impedance import ImpedanceModel
     system = scispin(0.3)
     fr = natural_frequencies(system, max_frequency=3.0)
     c = fr.certificate
-    assert c["certified"] and len(c["located"]) == 4
-    s = np.array([complex(*z) for z in c["located"]])
-    assert np.all((s.imag > 2.9) & (s.imag < 2.92))
+    assert c["certified"] and c["located"] == []
+    assert any(2.9 < f < 2.92 for d in fr.decoupled for f in d["frequencies"])
+    listed = np.array([r.s for r in fr.roots])
+    s = listed[(listed.imag > 2.9) & (listed.imag < 2.92)]
     sv = np.linalg.svd(ImpedanceModel(system).active(s), compute_uv=False)
     assert np.all(sv[:, -1] <= 1e-9 * sv[:, 0])
-    listed = np.array([r.s for r in fr.roots])
-    assert all(np.min(np.abs(listed - z)) == 0 for z in s)
     ev, _ = ModalModel(system, 32, "rotating").nontrivial_poles()
+    # the converged modal model's eigenvalues there: the listed roots, plus the modes of the equal
+    # rods that sit exactly at the decoupled frequencies (counted by the certificate, not listed)
+    window = np.sort(ev.imag[(ev.imag > 2.9) & (ev.imag < 2.92)])
+    poles = sorted({f for d in fr.decoupled for f in d["frequencies"] if 2.9 < f < 2.92})
+    expected = np.sort(np.concatenate([s.imag, poles]))
+    assert s.size >= 4 and window.size == expected.size
+    assert np.allclose(window, expected, rtol=1e-7)
     assert c["zeros_counted"] == zeros_in_rectangle(ev, c)
 
 

@@ -28,12 +28,12 @@ def test_scispin_low_speed_campbell_finishes_with_the_single_speed_roots(tmp_pat
         ref = natural_frequencies(system.replace(spin_rate=speeds[k]), max_frequency=3.0)
         got = np.array([r.s for r in res.roots[k]])
         exp = np.array([r.s for r in ref.roots])
-        # every swept root is a root of the single-speed solve (at 0.297 and 0.305 rad/s that
-        # solve also finds a tight pair at 2.90-2.95 rad/s next to a pole that the scans at
-        # the neighbouring speeds miss, single-speed and swept alike: the scan's known
-        # limitation, which the root certificate of issue 11 addresses)
+        # the same roots as the certified single-speed solve (before the decoupled frequencies
+        # covered the band, the fourth radial poles near 2.9 rad/s were unknown and the roots
+        # beside them missing, swept and single-speed alike)
+        assert ref.certificate["certified"]
+        assert got.size == exp.size
         assert all(np.abs(exp - x).min() <= 1e-8 * abs(x) for x in got)
-        assert got.size >= exp.size - 2
         assert res.nutation[k].frequency == pytest.approx(ref.nutation.frequency, rel=1e-9)
 
 
