@@ -24,15 +24,38 @@ def _modes(text):
     return parse_modes(text)
 
 
+def _jobs(text):
+    if text is None:
+        return None
+    try:
+        n = int(text)
+    except ValueError:
+        raise ConfigError("--jobs", f"must be a positive integer, got {text!r}") from None
+    if n < 1:
+        raise ConfigError("--jobs", f"must be a positive integer, got {text!r}")
+    return n
+
+
 def _cmd_report(args) -> int:
     from .report import build_report
 
     t0 = time.perf_counter()
     methods = _methods(args.methods) if args.methods else None
-    doc = build_report(args.config, args.out, quick=args.quick, methods=methods)
+    jobs = _jobs(args.jobs)
+    configs = [load_case(c) for c in args.config]  # every input checked before any work starts
+    doc = build_report(configs, args.out, quick=args.quick, methods=methods, jobs=jobs, scheduler=args.scheduler)
     n_fail = sum(len(r.failures) for r in doc["_results"])
     print(f"report written to {args.out}/index.html (report.md, results.json) in {time.perf_counter() - t0:.0f} s; "
           f"{sum(r.counts().get('pass', 0) for r in doc['_results'])} pass, {n_fail} FAIL/error", file=sys.stdout)
+    for case in doc["cases"]:
+        print(f"  {case['name']}: {case['summary']['conclusion']}", file=sys.stdout)
+    if doc["failed"]:
+        for case in doc["cases"]:
+            if case["name"] in doc["failed"]:
+                why = "; ".join(case["summary"]["errors"])[:500]
+                print(f"spinstab: error: {case['name']}: no exact answer (the report shows it as failed): {why}",
+                      file=sys.stderr)
+        return 3
     return 1 if (args.strict and n_fail) else 0
 
 
@@ -66,6 +89,11 @@ def register(sub):
     p.add_argument("--quick", action="store_true", help="fewer modes, coarser grids, short exudyn records")
     p.add_argument("--methods", help="comma list restricting the methods (impedance,modal,multibody)")
     p.add_argument("--strict", action="store_true", help="exit 1 if any entry fails")
+    p.add_argument("--jobs", help="worker processes for the cases and the exudyn runs (default: the machine's "
+                                  "cores; 1: in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the tasks on a Dask cluster (dask.distributed "
+                                                          "scheduler address, e.g. tcp://host:8786; needs the "
+                                                          "'dist' extra)")
     p.set_defaults(func=_cmd_report)
     p = sub.add_parser("compare", help="print the verification matrix of one configuration")
     p.add_argument("config", help="case file or system description")

@@ -7,12 +7,22 @@ function drawing it, so that the report stores what it drew.
   exact value as the target.
 * :func:`campbell_data` / :func:`plot_campbell`: natural frequencies of the
   exact model versus a parameter (normally the spin rate), coloured by growth
-  rate, the stability limit marked, the N = 1, 2 modal roots overlaid.
+  rate above a noise floor (``|Re s| < NEUTRAL_FLOOR |s|`` is drawn
+  neutral), the nutation's prograde and retrograde branches marked apart, the
+  refined stability limits, the N = 1, 2 modal roots overlaid, and a zoom on
+  the nutation band.
 * :func:`map_data` / :func:`plot_map`: stability over two parameters, the
-  exact boundary against the N-mode boundaries, the false-stability region
-  (N-mode stable, exact unstable) shaded.
+  exact boundary (refined critical values along x on every grid row) against
+  the N-mode boundaries, the false-stability region (N-mode stable, exact
+  unstable) hatched, failed points grey and cross-hatched.
+* :func:`plot_errors`: every checked entry's error against its requirement
+  (tolerance), per method, on log axes.
 * :func:`plot_time_history`: exudyn body rates with the exact model's
   predicted frequency and growth envelope overlaid.
+
+Axes are labelled with names and units (:func:`~.summary.parameter_name`);
+log axes carry only 1-2-5 labels so that they never overlap; legends sit
+outside the data.
 """
 
 from __future__ import annotations
@@ -20,18 +30,54 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from matplotlib import colors
+from matplotlib import colors, ticker
 from matplotlib.figure import Figure
+from matplotlib.lines import Line2D
+from matplotlib.patches import Patch
 
 from ..paths import set_parameter
+from .summary import parameter_name
 
 _BASIS_STYLE = {"cantilever": ("C1", "o-"), "rotating": ("C4", "s--")}
+#: |Re s| below this fraction of |s| is drawn neutral (round-off of an undamped root: ~1e-16 |s|).
+NEUTRAL_FLOOR = 1e-9
+#: Failed points: colour and hatch.
+FAILED_COLOUR, FAILED_HATCH = "0.6", "xxx"
+_NUT_MARKERS = {"prograde": "^", "retrograde": "v", "divergent": "D"}
 
 
 def _grid(lo, hi, n):
     if lo > 0 and hi / lo >= 10:
         return np.geomspace(lo, hi, n)
     return np.linspace(lo, hi, n)
+
+
+def _is_log(values) -> bool:
+    v = np.asarray(values, dtype=float)
+    return bool(v.size and v.min() > 0 and v.max() / v.min() >= 10)
+
+
+def _log_axis(ax, which: str) -> None:
+    """Log scale with labels only at 1, 2, 5 x 10^k (plain numbers), never overlapping."""
+    axis = ax.xaxis if which == "x" else ax.yaxis
+    (ax.set_xscale if which == "x" else ax.set_yscale)("log")
+    lo, hi = (ax.get_xlim() if which == "x" else ax.get_ylim())
+    decades = math.log10(max(hi, 1e-300) / max(lo, 1e-300)) if lo > 0 else 10
+    subs = (1.0, 2.0, 5.0) if decades <= 3 else (1.0,)
+    axis.set_major_locator(ticker.LogLocator(base=10, subs=subs))
+    axis.set_minor_locator(ticker.LogLocator(base=10, subs=np.arange(1, 10)))
+    axis.set_minor_formatter(ticker.NullFormatter())
+    if 1e-3 <= lo and hi <= 1e5:
+        axis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+    else:
+        axis.set_major_formatter(ticker.LogFormatterSciNotation(labelOnlyBase=False))
+        axis.set_major_locator(ticker.LogLocator(base=10, numticks=8))
+
+
+def _legend_outside(ax, handles=None, **kw):
+    kw.setdefault("fontsize", 7)
+    return ax.legend(handles=handles, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0,
+                     **kw)
 
 
 # ------------------------------------------------------------------------- convergence
@@ -50,8 +96,10 @@ def plot_convergence(result) -> Figure:
     wanted = [k for k in result.convergence if k.startswith(("margin min eig", "critical", "nutation frequency",
                                                             "nutation growth rate"))]
     n = max(1, len(wanted))
-    fig = Figure(figsize=(4.2 * min(n, 3), 3.4 * math.ceil(n / 3)), layout="constrained")
-    axes = np.atleast_1d(fig.subplots(math.ceil(n / 3), min(n, 3), squeeze=False)).ravel()
+    cols = 2 if n == 4 else min(n, 3)
+    fig = Figure(figsize=(3.6 * cols + 1.6, 3.1 * math.ceil(n / cols)), layout="constrained")
+    axes = np.atleast_1d(fig.subplots(math.ceil(n / cols), cols, squeeze=False)).ravel()
+    handles = {}
     for ax, key in zip(axes, wanted):
         c = result.convergence[key]
         exact, scale = c["exact"], c["scale"]
@@ -63,221 +111,464 @@ def plot_convergence(result) -> Figure:
             err = np.array([np.nan if v is None else max(abs(v - exact) / scale, 1e-17) for v in vals])
             colour, style = _BASIS_STYLE[basis]
             ok = np.isfinite(err)
-            ax.loglog(ns[ok], err[ok], style, color=colour, ms=4, label=f"{basis} modes")
+            line, = ax.loglog(ns[ok], err[ok], style, color=colour, ms=4)
+            handles.setdefault(f"{basis} modes", line)
             missing = ns[~ok]
             if len(missing):
-                ax.plot(missing, np.full(len(missing), ax.get_ylim()[1] if ok.any() else 1.0), "x",
-                        color=colour, label=f"{basis}: no value")
-        ax.set_title(f"{key}\nexact {exact:.10g}", fontsize=8)
+                h, = ax.plot(missing, np.full(len(missing), np.nanmax(err) if ok.any() else 1.0), "x",
+                             color=colour, ms=8)
+                handles.setdefault(f"{basis}: no value", h)
+        name = key
+        if key.startswith("critical "):
+            name = "critical " + parameter_name(key[len("critical "):].split(" #")[0], unit=False)
+        ax.set_title(f"{name}\nexact {exact:.10g}", fontsize=8)
         ax.set_xlabel("modes per rod and plane N")
         ax.set_ylabel("relative error")
-        ax.grid(True, which="both", alpha=0.3)
-        ax.legend(fontsize=7)
+        ax.xaxis.set_major_locator(ticker.LogLocator(base=2))
+        ax.xaxis.set_major_formatter(ticker.FuncFormatter(lambda v, _: f"{v:g}"))
+        ax.xaxis.set_minor_formatter(ticker.NullFormatter())
+        ax.yaxis.set_major_locator(ticker.LogLocator(base=10, numticks=6))
+        ax.yaxis.set_minor_formatter(ticker.NullFormatter())
+        ax.grid(True, which="major", alpha=0.3)
     for ax in axes[len(wanted):]:
         ax.set_visible(False)
+    if handles:
+        fig.legend(list(handles.values()), list(handles.keys()), loc="outside right upper", fontsize=7)
     fig.suptitle(f"{result.title}: truncated modal model vs exact", fontsize=9)
     return fig
 
 
 # ---------------------------------------------------------------------------- Campbell
-def campbell_data(system, path: str, lo: float, hi: float, points: int = 25, modes=(1, 2),
+def campbell_data(system, path: str, lo: float, hi: float, points: int = 40, modes=(1, 2),
                   critical=None, progress=None) -> dict:
     """Natural frequencies (exact and N-mode) versus the parameter ``path``.
+
+    Every value is solved from scratch (:func:`spinstab.impedance.natural_frequencies`,
+    its default band ``max(3 W, 2 |rigid nutation|)`` at that value); a value
+    that fails is recorded as failed (and drawn as such).
+
+    Parameters
+    ----------
+    system : System
+    path : str
+        Parameter path.
+    lo, hi : float
+        Range (SI units of the parameter).
+    points : int
+    modes : sequence of int
+        Modal overlays (cantilever basis).
+    critical : list of float, optional
+        Refined exact limits in [lo, hi] (computed when None).
 
     Returns
     -------
     dict
         ``x`` (parameter values), ``exact`` (per x: list of [Re s, Im s, kind]),
-        ``modal`` (N -> per x: list of [Re s, Im s, kind]), ``critical``
-        (exact limits in [lo, hi]), ``errors`` (messages of failed points).
+        ``nutation`` (per x: [Re s, Im s, direction] or None), ``failed``
+        (per x: bool), ``modal`` (N -> per x: list of [Re s, Im s, kind]),
+        ``critical`` (exact limits in [lo, hi]), ``errors`` (messages),
+        ``bands`` (per x: the band's upper end, rad/s), ``max_frequency`` (their maximum).
     """
     from .. import impedance
     from ..modal import ModalModel
 
     xs = _grid(lo, hi, points)
+    errors = []
     if critical is None:
         try:
             critical = impedance.critical_values(system, path, lo, hi).critical
         except Exception as err:  # drawn without the limit, and said so
             critical = []
-            crit_error = f"{type(err).__name__}: {err}"
-        else:
-            crit_error = ""
-    else:
-        crit_error = ""
-    data = {"path": path, "x": xs.tolist(), "exact": [], "modal": {str(n): [] for n in modes},
-            "critical": list(critical), "errors": ([crit_error] if crit_error else [])}
+            errors.append(f"critical values: {type(err).__name__}: {err}")
+    exact, nut, failed, bands = [None] * len(xs), [None] * len(xs), [False] * len(xs), [None] * len(xs)
+    for i, xv in enumerate(xs):
+        if progress:
+            progress(0.7 * i / len(xs))
+        try:
+            fr = impedance.natural_frequencies(set_parameter(system, path, float(xv)))
+            exact[i] = [[float(r.s.real), float(r.s.imag), r.kind] for r in fr.roots]
+            nut[i] = [float(fr.nutation.growth_rate), float(fr.nutation.frequency), fr.nutation.direction]
+            bands[i] = float(fr.max_frequency)
+        except Exception as err:  # drawn as failed, counted, and said why
+            exact[i], failed[i] = [], True
+            errors.append(f"{path}={xv:.4g}: {type(err).__name__}: {err}")
+    modal = {str(n): [] for n in modes}
     for i, x in enumerate(xs):
         if progress:
-            progress(i / len(xs))
+            progress(0.7 + 0.3 * i / len(xs))
         sp = set_parameter(system, path, float(x))
-        try:
-            fr = impedance.natural_frequencies(sp)
-            fmax = fr.max_frequency
-            data["exact"].append([[r.s.real, r.s.imag, r.kind] for r in fr.roots])
-        except Exception as err:
-            data["exact"].append([])
-            data["errors"].append(f"{path}={x:.4g}: {type(err).__name__}: {err}")
-            fmax = None
         for n in modes:
             try:
-                roots = ModalModel(sp, n).roots(max_frequency=fmax)
-                data["modal"][str(n)].append([[r.s.real, r.s.imag, r.kind] for r in roots])
+                roots = ModalModel(sp, n).roots(max_frequency=bands[i])
+                modal[str(n)].append([[float(r.s.real), float(r.s.imag), r.kind] for r in roots])
             except Exception as err:
-                data["modal"][str(n)].append([])
-                data["errors"].append(f"modal N={n} {path}={x:.4g}: {type(err).__name__}: {err}")
-    return data
+                modal[str(n)].append([])
+                errors.append(f"modal N={n} {path}={x:.4g}: {type(err).__name__}: {err}")
+    return {"path": path, "x": xs.tolist(), "exact": exact, "nutation": nut, "failed": failed,
+            "modal": modal, "critical": [float(c) for c in critical], "errors": errors,
+            "max_frequency": max([b for b in bands if b is not None], default=None), "bands": bands,
+            "n_failed": int(sum(failed))}
 
 
-def plot_campbell(data: dict, title: str = "") -> Figure:
-    """Campbell diagram from :func:`campbell_data`."""
-    fig = Figure(figsize=(7.5, 5), layout="constrained")
-    ax = fig.subplots()
-    pts = [(x, s_im, s_re, kind) for x, roots in zip(data["x"], data["exact"]) for s_re, s_im, kind in roots]
+def growth_classes(re, im, floor: float = NEUTRAL_FLOOR):
+    """-1 decaying, 0 neutral (|Re s| < floor |s|), +1 growing, per root."""
+    re, im = np.asarray(re, dtype=float), np.asarray(im, dtype=float)
+    mag = np.hypot(re, im)
+    cls = np.sign(re)
+    cls[np.abs(re) < floor * np.maximum(mag, 1e-300)] = 0
+    return cls.astype(int)
+
+
+def _campbell_panel(ax, data, norm, zoom=False):
+    x = np.asarray(data["x"])
+    pts = [(xv, s_im, s_re, kind) for xv, roots in zip(x, data["exact"]) for s_re, s_im, kind in (roots or [])
+           if kind != "nutation"]
+    sc = None
     if pts:
-        x, f, g, kind = map(np.array, zip(*pts))
-        gmax = max(float(np.max(np.abs(g))), 1e-12)
-        norm = colors.SymLogNorm(linthresh=gmax * 1e-3, vmin=-gmax, vmax=gmax)
-        nut = kind == "nutation"
-        sc = ax.scatter(x[~nut], f[~nut], c=g[~nut], cmap="coolwarm", norm=norm, s=14, marker="o",
-                        edgecolors="none", label="exact roots (rods)")
-        ax.scatter(x[nut], f[nut], c=g[nut], cmap="coolwarm", norm=norm, s=45, marker="D",
-                   edgecolors="k", linewidths=0.5, label="exact nutation")
-        fig.colorbar(sc, ax=ax, label="growth rate Re s [1/s] (red: growing)")
-    styles = {"1": ("C2", "+"), "2": ("C1", "x")}
+        xr, f, g, _ = map(np.array, zip(*pts))
+        cls = growth_classes(g, f)
+        neutral = cls == 0
+        ax.scatter(xr[neutral], f[neutral], s=10, facecolors="none", edgecolors="0.45", lw=0.6)
+        if (~neutral).any():
+            sc = ax.scatter(xr[~neutral], f[~neutral], c=g[~neutral], cmap="coolwarm", norm=norm, s=12,
+                            edgecolors="none")
+    for direction, marker in _NUT_MARKERS.items():
+        sel = [(xv, n[1], n[0]) for xv, n in zip(x, data.get("nutation", [])) if n and n[2] == direction]
+        if not sel:
+            continue
+        xn, fn, gn = map(np.array, zip(*sel))
+        cls = growth_classes(gn, fn)
+        face = np.where(cls[:, None] > 0, colors.to_rgba("C3"), np.where(cls[:, None] < 0, colors.to_rgba("C0"),
+                                                                          colors.to_rgba("w")))
+        ax.scatter(xn, fn, s=42 if zoom else 30, marker=marker, c=face, edgecolors="k", linewidths=0.7, zorder=4)
+    styles = {"1": ("C2", "+"), "2": ("k", "x")}
     for n, per_x in data["modal"].items():
-        mp = [(x, s_im) for x, roots in zip(data["x"], per_x) for _, s_im, _ in roots]
+        mp = [(xv, s_im) for xv, roots in zip(x, per_x) for _, s_im, _ in roots]
         if mp:
             xm, fm = zip(*mp)
             colour, marker = styles.get(n, ("grey", "."))
-            ax.scatter(xm, fm, s=18, marker=marker, color=colour, lw=0.8,
-                       label=f"modal N={n} (cantilever)")
-    for k, c in enumerate(data["critical"]):
-        ax.axvline(c, color="k", ls="--", lw=1, label="exact stability limit" if k == 0 else None)
-    x = np.asarray(data["x"])
-    if data["path"] == "spin_rate":
-        ax.plot(x, x, color="grey", lw=0.6, ls=":", label="spin rate W")
-    if x.min() > 0 and x.max() / x.min() >= 10:
-        ax.set_xscale("log")
-    ax.set_xlabel(data["path"])
-    ax.set_ylabel("body-frame frequency Im s [rad/s]")
-    ax.set_ylim(bottom=0)
+            ax.scatter(xm, fm, s=16, marker=marker, color=colour, lw=0.7, zorder=3)
+    for c in data["critical"]:
+        ax.axvline(c, color="k", ls="--", lw=1.1)
+    for xv, bad in zip(x, data.get("failed", [])):
+        if bad:
+            ax.axvspan(xv - 0.5 * _step(x, xv), xv + 0.5 * _step(x, xv), facecolor=FAILED_COLOUR, alpha=0.5,
+                       hatch=FAILED_HATCH, edgecolor="0.35", lw=0)
+    if data["path"] == "spin_rate" and not zoom:
+        ax.plot(x, x, color="grey", lw=0.6, ls=":")
+    if data.get("bands") and not zoom:
+        ok = [(xv, b) for xv, b in zip(x, data["bands"]) if b is not None]
+        if ok:
+            ax.plot(*zip(*ok), color="0.3", lw=0.8, ls="-.")
     ax.grid(True, alpha=0.3)
-    ax.legend(fontsize=7, loc="upper left")
-    ax.set_title(f"{title}: Campbell diagram" + (f" ({len(data['errors'])} points failed)" if data["errors"] else ""),
-                 fontsize=9)
+    return sc
+
+
+def _step(x, xv):
+    i = int(np.argmin(np.abs(x - xv)))
+    return float(x[min(i + 1, len(x) - 1)] - x[max(i - 1, 0)]) / (2 if 0 < i < len(x) - 1 else 1)
+
+
+def plot_campbell(data: dict, title: str = "") -> Figure:
+    """Campbell diagram from :func:`campbell_data`: the whole band and a zoom on the nutation."""
+    fig = Figure(figsize=(11, 4.6), layout="constrained")
+    ax, axz = fig.subplots(1, 2, width_ratios=[1.25, 1])
+    g = np.array([r[0] for roots in data["exact"] for r in (roots or [])]
+                 + [n[0] for n in data.get("nutation", []) if n], dtype=float)
+    f = np.array([r[1] for roots in data["exact"] for r in (roots or [])]
+                 + [n[1] for n in data.get("nutation", []) if n], dtype=float)
+    live = growth_classes(g, f) != 0 if g.size else np.zeros(0, bool)
+    norm = None
+    if live.any():
+        gmax = float(np.max(np.abs(g[live])))
+        gmin = float(np.min(np.abs(g[live])))
+        norm = colors.SymLogNorm(linthresh=max(gmin, gmax * 1e-4), linscale=0.3, vmin=-gmax, vmax=gmax)
+    sc = _campbell_panel(ax, data, norm)
+    _campbell_panel(axz, data, norm, zoom=True)
+    x = np.asarray(data["x"])
+    for a in (ax, axz):
+        a.set_xlabel(parameter_name(data["path"]))
+        if _is_log(x):
+            a.set_xlim(x.min() / 1.05, x.max() * 1.05)
+            _log_axis(a, "x")
+    ax.set_ylabel("body-frame frequency Im s [rad/s]")
+    ax.set_ylim(0, data.get("max_frequency") or None)
+    nut_f = [abs(n[1]) for n in data.get("nutation", []) if n]
+    top = 1.3 * max(nut_f) if nut_f else 0.2 * (data.get("max_frequency") or 1.0)
+    axz.set_ylim(0, max(top, 1e-6))
+    axz.set_title("zoom on the nutation band", fontsize=8)
+    ax.set_title(f"{title}: Campbell diagram ({len(x)} values"
+                 + (f", {data.get('n_failed', 0)} FAILED" if data.get("n_failed") else "") + ")", fontsize=9)
+    if sc is not None:
+        cb = fig.colorbar(sc, ax=[ax, axz], location="right", shrink=0.8, pad=0.01)
+        gmax = norm.vmax
+        cb.set_ticks([-gmax, 0.0, gmax])
+        cb.set_ticklabels([f"{-gmax:.1e}", "0", f"{gmax:.1e}"])
+        cb.set_label(f"growth rate Re s [1/s] (|Re s| < {NEUTRAL_FLOOR:g} |s|: neutral)", fontsize=7)
+    handles = [Line2D([], [], marker="o", ls="", mfc="none", mec="0.45", label="exact root, neutral"),
+               Line2D([], [], marker="o", ls="", color="C3", label="exact root, growing"),
+               Line2D([], [], marker="o", ls="", color="C0", label="exact root, decaying"),
+               Line2D([], [], marker="^", ls="", mfc="w", mec="k", label="nutation, prograde"),
+               Line2D([], [], marker="v", ls="", mfc="w", mec="k", label="nutation, retrograde"),
+               Line2D([], [], marker="+", ls="", color="C2", label="modal N=1 cantilever"),
+               Line2D([], [], marker="x", ls="", color="k", label="modal N=2 cantilever"),
+               Line2D([], [], color="k", ls="--", label="exact stability limit (refined)")]
+    if data["path"] == "spin_rate":
+        handles.append(Line2D([], [], color="grey", ls=":", label="Im s = W"))
+    handles.append(Line2D([], [], color="0.3", ls="-.", label="upper end of the band solved"))
+    if data.get("n_failed"):
+        handles.append(Patch(facecolor=FAILED_COLOUR, hatch=FAILED_HATCH, edgecolor="0.35", label="failed points"))
+    fig.legend(handles=handles, loc="outside lower center", ncol=5, fontsize=7,
+               title="nutation markers filled red: growing, blue: decaying, white: neutral", title_fontsize=7)
     return fig
 
 
 # ---------------------------------------------------------------------------- stability map
 def map_data(system, x: dict, y: dict, nx: int = 24, ny: int = 18, modes=(1, 2), basis="cantilever",
              progress=None) -> dict:
-    """Stability verdicts on a grid of two parameters, exact and N-mode.
+    """Stability verdicts on a grid of two parameters, exact and N-mode, with refined boundaries.
+
+    Parameters
+    ----------
+    system : System
+    x, y : dict
+        ``{"path", "lo", "hi"}`` of the two axes (SI units).
+    nx, ny : int
+        Grid points.
+    modes : sequence of int
+    basis : str
 
     Returns
     -------
     dict
         ``x``, ``y`` (axes), ``exact`` (ny x nx: 1 stable, 0 unstable, None
-        failed), ``modal`` (N -> ny x nx), ``margin`` (exact margin, kg m^2).
+        failed), ``modal`` (N -> ny x nx), ``margin`` (exact margin, kg m^2),
+        ``boundary`` (exact critical x values on every grid row, refined:
+        ny lists, None where the search failed), ``modal_boundary`` (N -> the
+        same), ``boundary_columns`` and ``modal_boundary_columns`` (critical y
+        values on every grid column, nx lists), ``n_failed`` (grid points where the exact model failed),
+        ``errors`` (first messages), ``n_errors``.
     """
     from .. import impedance
+    from .. import modal as modal_pkg
     from ..modal import ModalModel
 
     xs, ys = _grid(x["lo"], x["hi"], nx), _grid(y["lo"], y["hi"], ny)
     ex = np.full((ny, nx), np.nan)
     margin = np.full((ny, nx), np.nan)
     mod = {str(n): np.full((ny, nx), np.nan) for n in modes}
-    mod_margin = {str(n): np.full((ny, nx), np.nan) for n in modes}
     errors = []
+    n_failed = 0
+
+    def refined(line, path, rng, where):
+        """Exact and modal critical values of ``path`` on one grid line (None where the search failed)."""
+        try:
+            exact = [float(c) for c in impedance.critical_values(line, path, rng["lo"], rng["hi"]).critical]
+        except Exception as err:
+            exact = None
+            errors.append(f"exact boundary at {where}: {type(err).__name__}: {err}")
+        mb = {}
+        for n in modes:
+            try:
+                mb[str(n)] = [float(c) for c in modal_pkg.critical_values(line, path, rng["lo"], rng["hi"], n,
+                                                                           basis).critical]
+            except Exception as err:
+                mb[str(n)] = None
+                errors.append(f"modal N={n} boundary at {where}: {type(err).__name__}: {err}")
+        return exact, mb
+
+    rows = {"exact": [], **{str(n): [] for n in modes}}
+    cols = {"exact": [], **{str(n): [] for n in modes}}
+    for lines, (fixed, values, path, rng, vals) in ((rows, (y, ys, x["path"], x, xs)), (cols, (x, xs, y["path"], y, ys))):
+        for k, v in enumerate(values):
+            if progress:
+                progress(0.5 * k / len(values) + (0.0 if lines is rows else 0.25))
+            try:
+                line = set_parameter(system, fixed["path"], float(v))
+                e, mb = refined(line, path, rng, f"{fixed['path']}={v:.4g}")
+            except Exception as err:  # the line itself is invalid (e.g. inertia triangle inequality)
+                errors.append(f"{err}")
+                e, mb = None, {str(n): None for n in modes}
+            lines["exact"].append(e)
+            for n in modes:
+                lines[str(n)].append(mb[str(n)])
     for j, yv in enumerate(ys):
         if progress:
-            progress(j / ny)
+            progress(0.5 + 0.5 * j / ny)
         for i, xv in enumerate(xs):
             try:
                 sp = set_parameter(set_parameter(system, y["path"], float(yv)), x["path"], float(xv))
             except Exception as err:  # e.g. an inertia violating the triangle inequality
                 errors.append(f"{err}")
+                n_failed += 1
                 continue
             try:
                 st = impedance.stability(sp)
                 ex[j, i], margin[j, i] = float(st.stable), st.margin
             except Exception as err:
+                n_failed += 1
                 errors.append(f"exact at ({xv:.4g}, {yv:.4g}): {type(err).__name__}: {err}")
             for n in modes:
                 try:
-                    st_n = ModalModel(sp, n, basis).stability()
-                    mod[str(n)][j, i], mod_margin[str(n)][j, i] = float(st_n.stable), st_n.margin
+                    mod[str(n)][j, i] = float(ModalModel(sp, n, basis).stability().stable)
                 except Exception as err:
                     errors.append(f"modal N={n} at ({xv:.4g}, {yv:.4g}): {type(err).__name__}: {err}")
+    boundary, mboundary = rows["exact"], {str(n): rows[str(n)] for n in modes}
 
     def clean(a):
         return [[None if not np.isfinite(v) else float(v) for v in row] for row in a]
 
     return {"x_path": x["path"], "y_path": y["path"], "x": xs.tolist(), "y": ys.tolist(), "exact": clean(ex),
-            "margin": clean(margin), "modal": {n: clean(a) for n, a in mod.items()},
-            "modal_margin": {n: clean(a) for n, a in mod_margin.items()}, "basis": basis,
+            "margin": clean(margin), "modal": {n: clean(a) for n, a in mod.items()}, "basis": basis,
+            "boundary": boundary, "modal_boundary": mboundary, "boundary_columns": cols["exact"],
+            "modal_boundary_columns": {str(n): cols[str(n)] for n in modes}, "n_failed": n_failed,
             "errors": errors[:20], "n_errors": len(errors)}
+
+
+def _arr(a):
+    return np.array([[np.nan if v is None else v for v in row] for row in a], dtype=float)
+
+
+def _boundary_lines(ax, ys, rows, columns=False, **kw):
+    """Draw refined boundary points (one list of x per row, or of y per column) as lines through
+    matching neighbours."""
+    pts_x, pts_y = [], []
+    prev = None
+    for yv, row in zip(ys, rows):
+        if row is None:
+            prev = None
+            continue
+        pts_x += row
+        pts_y += [yv] * len(row)
+        if prev is not None and len(prev[1]) == len(row):
+            for a, b in zip(prev[1], row):
+                if columns:
+                    ax.plot([prev[0], yv], [a, b], **kw)
+                else:
+                    ax.plot([a, b], [prev[0], yv], **kw)
+        prev = (yv, row)
+    if pts_x:
+        px, py = (pts_y, pts_x) if columns else (pts_x, pts_y)
+        ax.plot(px, py, ls="", marker=".", ms=3, color=kw.get("color", "k"))
 
 
 def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
     """Stability map from :func:`map_data`; ``nominal`` = (x, y) of the case."""
-    fig = Figure(figsize=(7.5, 5.2), layout="constrained")
+    fig = Figure(figsize=(9.4, 5.2), layout="constrained")
     ax = fig.subplots()
-    X, Y = np.meshgrid(data["x"], data["y"])
-    arr = lambda a: np.array([[np.nan if v is None else v for v in row] for row in a], dtype=float)  # noqa: E731
-    ex = arr(data["exact"])
-    em = arr(data["margin"])
-    if np.all(np.isfinite(em)) and np.array_equal(ex > 0.5, em > 0):
-        # the margin decides the verdict everywhere: fill by its sign (smooth boundary)
-        ax.contourf(X, Y, em, levels=[-np.inf, 0.0, np.inf], colors=["#f4d6d6", "#d9ecd9"])
-    else:
-        ax.contourf(X, Y, np.nan_to_num(ex, nan=0.5), levels=[-0.5, 0.5, 1.5], colors=["#f4d6d6", "#d9ecd9"])
-    handles = []
-    from matplotlib.lines import Line2D
-    from matplotlib.patches import Patch
-
-    handles += [Patch(color="#d9ecd9", label="exact: stable"), Patch(color="#f4d6d6", label="exact: unstable")]
-    def boundary(verdict, margin, **kw):
-        """Contour of the margin at 0 where it decides the verdict (smooth), else of the verdict."""
-        if not (np.nanmax(verdict) > 0.5 > np.nanmin(verdict)):
-            return
-        if margin is not None and np.all(np.isfinite(margin)) and np.array_equal(verdict > 0.5, margin > 0):
-            ax.contour(X, Y, margin, levels=[0.0], **kw)
-        else:
-            ax.contour(X, Y, verdict, levels=[0.5], **kw)
-
-    if np.nanmax(ex) > 0.5 > np.nanmin(ex):
-        boundary(ex, arr(data["margin"]), colors="k", linewidths=2)
-        handles.append(Line2D([], [], color="k", lw=2, label="exact boundary"))
+    xs, ys = np.asarray(data["x"]), np.asarray(data["y"])
+    X, Y = np.meshgrid(xs, ys)
+    ex = _arr(data["exact"])
+    failed = ~np.isfinite(ex)
+    handles = [Patch(color="#d9ecd9", label="exact: stable"), Patch(color="#f4d6d6", label="exact: unstable")]
+    if (~failed).any():
+        em = _arr(data["margin"])
+        field = np.where(failed, np.nan, np.where(np.isfinite(em) & ((ex > 0.5) == (em > 0)), em,
+                                                  np.where(ex > 0.5, 1.0, -1.0)))
+        ax.contourf(X, Y, np.ma.masked_invalid(field), levels=[-np.inf, 0.0, np.inf], colors=["#f4d6d6", "#d9ecd9"])
+    if failed.any():
+        ax.contourf(X, Y, failed.astype(float), levels=[0.5, 1.5], colors=[FAILED_COLOUR], hatches=[FAILED_HATCH],
+                    alpha=0.8)
+        ax.plot(X[failed], Y[failed], "x", color="0.3", ms=4)
+        handles.append(Patch(facecolor=FAILED_COLOUR, hatch=FAILED_HATCH, edgecolor="0.3",
+                             label=f"exact model FAILED ({int(failed.sum())} of {failed.size} points)"))
+    if any(r for r in data.get("boundary", []) + data.get("boundary_columns", []) if r):
+        _boundary_lines(ax, ys, data["boundary"], color="k", lw=2)
+        _boundary_lines(ax, xs, data.get("boundary_columns", []), columns=True, color="k", lw=2)
+        handles.append(Line2D([], [], color="k", lw=2, marker=".", label="exact boundary (refined on grid lines)"))
     hatches = {"1": "////", "2": "\\\\\\\\"}
     cols = {"1": "C2", "2": "C1"}
     for n, a in data["modal"].items():
-        m = arr(a)
-        mm = arr(data.get("modal_margin", {}).get(n, a)) if "modal_margin" in data else None
-        if np.nanmax(m) > 0.5 > np.nanmin(m):
-            boundary(m, mm, colors=cols.get(n, "grey"), linewidths=1.5, linestyles="--")
-            handles.append(Line2D([], [], color=cols.get(n, "grey"), ls="--",
-                                  label=f"N={n} {data['basis']} boundary"))
-        else:
-            handles.append(Line2D([], [], color=cols.get(n, "grey"), ls="--",
-                                  label=f"N={n} {data['basis']}: {'stable' if np.nanmin(m) > 0.5 else 'unstable'} everywhere"))
+        m = _arr(a)
+        col = cols.get(n, "grey")
+        rows = data.get("modal_boundary", {}).get(n, [])
+        cols_n = data.get("modal_boundary_columns", {}).get(n, [])
+        if any(r for r in rows + cols_n if r):
+            _boundary_lines(ax, ys, rows, color=col, lw=1.5, ls="--")
+            _boundary_lines(ax, xs, cols_n, columns=True, color=col, lw=1.5, ls="--")
+            handles.append(Line2D([], [], color=col, ls="--", label=f"N={n} {data['basis']} boundary (refined)"))
+        elif np.isfinite(m).any():
+            handles.append(Line2D([], [], color=col, ls="--",
+                                  label=f"N={n} {data['basis']}: {'stable' if np.nanmin(m) > 0.5 else 'unstable'} "
+                                        "everywhere"))
         false = np.where((m > 0.5) & (ex < 0.5), 1.0, 0.0)
         if false.any():
             ax.contourf(X, Y, false, levels=[0.5, 1.5], colors="none", hatches=[hatches.get(n, "..")])
-            handles.append(Patch(facecolor="none", edgecolor=cols.get(n, "grey"), hatch=hatches.get(n, ".."),
+            handles.append(Patch(facecolor="none", edgecolor=col, hatch=hatches.get(n, ".."),
                                  label=f"false stability, N={n} ({int(false.sum())} grid points)"))
     if nominal is not None:
-        ax.plot(*nominal, "k*", ms=12)
-        handles.append(Line2D([], [], color="k", marker="*", ls="", ms=10, label="this case"))
-    for axis, key in (("x", "x"), ("y", "y")):
-        v = np.asarray(data[key])
-        if v.min() > 0 and v.max() / v.min() >= 10:
-            (ax.set_xscale if axis == "x" else ax.set_yscale)("log")
-    ax.set_xlabel(data["x_path"])
-    ax.set_ylabel(data["y_path"])
-    ax.legend(handles=handles, fontsize=7, loc="best", framealpha=0.85)
-    ax.set_title(f"{title}: stability map" + (f" ({data['n_errors']} grid points failed)" if data["n_errors"]
+        ax.plot(*nominal, "k*", ms=13, mfc="gold", zorder=5)
+        handles.append(Line2D([], [], color="k", mfc="gold", marker="*", ls="", ms=11, label="this case (nominal)"))
+    ax.set_xlim(xs.min(), xs.max())
+    ax.set_ylim(ys.min(), ys.max())
+    if _is_log(xs):
+        _log_axis(ax, "x")
+    if _is_log(ys):
+        _log_axis(ax, "y")
+    ax.set_xlabel(parameter_name(data["x_path"]))
+    ax.set_ylabel(parameter_name(data["y_path"]))
+    _legend_outside(ax, handles)
+    ax.set_title(f"{title}: stability map" + (f" ({data['n_failed']} grid points FAILED)" if data.get("n_failed")
                                               else ""), fontsize=9)
+    return fig
+
+
+# ---------------------------------------------------------------------------- errors
+def plot_errors(entries, title: str = "") -> Figure:
+    """Every checked entry's relative error against its requirement (tolerance), per method, log-log.
+
+    Points above the diagonal fail. Errors below 1e-17 are drawn at 1e-17.
+
+    Parameters
+    ----------
+    entries : sequence of Entry
+        Entries with ``error`` and ``tolerance`` (others are skipped).
+
+    Returns
+    -------
+    Figure
+    """
+    fig = Figure(figsize=(8.6, 4.6), layout="constrained")
+    ax = fig.subplots()
+    checked = [e for e in entries if e.error is not None and e.tolerance is not None]
+    if not checked:
+        ax.text(0.5, 0.5, "no entry with an error and a tolerance", ha="center", transform=ax.transAxes)
+        ax.set_axis_off()
+        return fig
+    floor = 1e-17
+    methods = list(dict.fromkeys(e.method for e in checked))
+    markers = "osD^vP*X"
+    err_all = np.array([max(e.error, floor) for e in checked])
+    tol_all = np.array([max(e.tolerance, floor) for e in checked])
+    lo = 10 ** math.floor(math.log10(min(err_all.min(), tol_all.min())))
+    hi = 10 ** math.ceil(math.log10(max(err_all.max(), tol_all.max()))) * 10
+    ax.fill_between([lo, hi], [lo, hi], [hi, hi], color="#f4d6d6", alpha=0.6, lw=0)
+    ax.plot([lo, hi], [lo, hi], color="C3", lw=1)
+    handles = [Patch(color="#f4d6d6", label="error > requirement: FAIL")]
+    for k, m in enumerate(methods):
+        sel = [e for e in checked if e.method == m]
+        err = np.array([max(e.error, floor) for e in sel])
+        tol = np.array([max(e.tolerance, floor) for e in sel])
+        bad = err > tol
+        h = ax.scatter(tol, err, marker=markers[k % len(markers)], s=28, color=f"C{k}", edgecolors="k",
+                       linewidths=0.3, alpha=0.85, label=f"{m} ({len(sel)} entries, {int(bad.sum())} fail)")
+        handles.append(h)
+        for e, t, v in zip(sel, tol, err):
+            if v > t:
+                ax.annotate(f"{e.quantity} {e.component} {e.label}"[:48], (t, v), fontsize=6, xytext=(4, 2),
+                            textcoords="offset points", color="C3")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlim(lo, hi)
+    ax.set_ylim(lo, hi)
+    for a in (ax.xaxis, ax.yaxis):
+        a.set_major_locator(ticker.LogLocator(base=10, numticks=7))
+        a.set_minor_locator(ticker.NullLocator())
+    ax.set_xlabel("requirement: tolerance (relative)")
+    ax.set_ylabel("relative error against the reference")
+    ax.grid(True, alpha=0.3)
+    _legend_outside(ax, handles)
+    ax.set_title(f"{title}: error against requirement, every checked entry", fontsize=9)
     return fig
 
 
@@ -310,10 +601,13 @@ def plot_time_history(runs: list, title: str = "") -> Figure:
         ``ComparisonResult.runs`` entries.
     """
     good = [r for r in runs if "time" in r]
-    fig = Figure(figsize=(8.5, 3.0 * max(1, len(runs))), layout="constrained")
+    fig = Figure(figsize=(10.5, 3.0 * max(1, len(runs))), layout="constrained")
     axes = np.atleast_1d(fig.subplots(max(1, len(runs)), 1, squeeze=False)).ravel()
     for ax, run in zip(axes, runs):
         label = run["at"] or "nominal"
+        if "=" in label:
+            path, _, v = label.partition("=")
+            label = f"{parameter_name(path, unit=False)} = {v} {parameter_name(path)[len(parameter_name(path, unit=False)) + 2:-1]}"
         if "time" not in run:
             ax.text(0.5, 0.5, f"{label}: exudyn run failed\n{run.get('error', '')[:300]}", ha="center",
                     va="center", transform=ax.transAxes, fontsize=7, wrap=True)
@@ -338,7 +632,7 @@ def plot_time_history(runs: list, title: str = "") -> Figure:
                      f" 1/s, {fit.get('verdict', '')}", fontsize=8)
         ax.set_ylabel("body rate [rad/s]")
         ax.grid(True, alpha=0.3)
-        ax.legend(fontsize=7, loc="upper right", ncol=2)
+        _legend_outside(ax)
     axes[-1].set_xlabel("time [s]")
     if not good:
         fig.suptitle(title, fontsize=9)

@@ -1,26 +1,40 @@
-"""The verification report: ``spinstab report CONFIG... --out DIR [--quick]``.
+"""The verification report: ``spinstab report CONFIG... --out DIR [--quick] [--jobs N] [--scheduler ADDR]``.
 
 Writes into DIR:
 
-* ``index.html``: one page, images referenced relatively (all in DIR);
-* ``report.md``: the same in Markdown;
-* ``results.json``: every comparison (:meth:`ComparisonResult.to_dict`)
-  and the data of every figure;
+* ``index.html``: the answer first. One case: its page (summary, then the
+  verification matrix and figures). Several cases: a front page with one row
+  per case (verdict, margins, limits, false stability, exudyn, conclusion),
+  each case on its own page ``<case>.html``;
+* ``report.md``: the same in Markdown (one file, the front table first);
+* ``results.json``: per case its ``"summary"`` (:func:`.summary.case_summary`),
+  the comparison (:meth:`ComparisonResult.to_dict`) and the data of every
+  figure;
 * ``<case>/*.png``: per case the modal error versus N, the Campbell diagram,
-  the stability map, the exudyn time history and the verification-matrix
-  chart; ``kulla/fig4.png .. fig7.png``: Kulla's Figs. 4-7 reproduced.
+  the stability map, the exudyn time history and the error-against-
+  requirement chart; ``kulla/fig4.png .. fig7.png``: Kulla's Figs. 4-7, the
+  cases' (eps, rho) marked on Figs. 5-7.
 
-``quick`` uses fewer modes (1, 2, 4, 8), coarser Campbell and map grids and
-short exudyn records (:data:`QUICK`), so that one case takes a few minutes;
-the full report (:data:`FULL`) uses N up to 16 (and 32 for the tolerance),
-finer grids and longer records.
+The cases, and the exudyn runs within a case, are independent tasks run by
+:mod:`.parallel` (``jobs`` worker processes, or a Dask cluster); the result
+is the same as the serial run (``jobs=1``), the same tasks in the same order.
+
+``quick`` uses fewer modes (1, 2, 4, 8), coarser map grids and short exudyn
+records (:data:`QUICK`); the full report (:data:`FULL`) uses N up to 16 (and
+32 for the tolerance), finer grids and longer records.
+
+A case whose exact model could not give the verdict is shown as failed (its
+summary says why) and :func:`build_report` reports it in ``doc["failed"]``:
+the command then exits 3.
 """
 
 from __future__ import annotations
 
+import copy
 import datetime
 import html
 import json
+import math
 import os
 import platform
 import sys
@@ -30,9 +44,10 @@ from pathlib import Path
 from ..paths import get_parameter
 from .cases import Case, load_case
 from .harness import ComparisonResult, compare
+from .summary import at_text, case_summary, conclusion, multibody_summary, parameter_name, summary_rows
 
-QUICK = {"modes": (1, 2, 4, 8), "campbell_points": 12, "map": (14, 10), "kulla_points": 30}
-FULL = {"modes": (1, 2, 4, 8, 16), "campbell_points": 40, "map": (40, 30), "kulla_points": None}
+QUICK = {"modes": (1, 2, 4, 8), "campbell_points": 40, "map": (14, 10), "kulla_points": 30}
+FULL = {"modes": (1, 2, 4, 8, 16), "campbell_points": 80, "map": (40, 30), "kulla_points": None}
 
 
 class ProgressBar:
@@ -76,7 +91,7 @@ class ProgressBar:
 
 
 def _save(fig, path: Path) -> str:
-    fig.savefig(path, dpi=110)
+    fig.savefig(path, dpi=100)
     return path.name
 
 
@@ -96,85 +111,209 @@ def _system_lines(summary: dict) -> list:
 
 def _main_entries(result: ComparisonResult, modes) -> list:
     """The entries shown in the main matrix: impedance, multibody, modal at N = 1, 2 and the largest N."""
+    import re
+
     top = max(modes)
     keep = {1, 2, top}
-    return [e for e in result.entries if e.method != "modal" or (e.modes in keep and (e.basis == "cantilever" or e.modes in (1, top)))]
+    out = []
+    for e in result.entries:
+        m = re.match(r"^modal N=(\d+) (\w+)$", str(e.label))
+        if e.method != "modal" or m is None:
+            out.append(e)
+            continue
+        n, basis = int(m.group(1)), m.group(2)
+        if n in keep and (basis == "cantilever" or n in (1, top)):
+            out.append(e)
+    return out
 
 
-def run_case(case: Case, out: Path, quick: bool, methods, bar: ProgressBar, offset: float, weight: dict) -> dict:
-    """Compare one case and draw its figures into ``out / case.name``."""
-    from .figures import campbell_data, map_data, plot_campbell, plot_convergence, plot_map, plot_time_history
-
-    cfg = QUICK if quick else FULL
-    d = out / case.name
-    d.mkdir(parents=True, exist_ok=True)
-    pos = [offset]
-
-    def stage(name, w):
-        start = pos[0]
-        pos[0] += w
-
-        def cb(frac, msg=""):
-            bar.update(start + w * min(max(frac, 0.0), 1.0), f"{case.name}: {msg or name}")
-        return cb
-
-    t0 = time.perf_counter()
-    result = compare(case, methods=methods, modes=cfg["modes"], quick=quick,
-                     progress=stage("comparison", weight["compare"]))
-    t_compare = time.perf_counter() - t0
-    figures, data, errors = {}, {}, {}
-    system = case.system
+# ------------------------------------------------------------------------------------ tasks
+def _figure(figures, errors, key, draw, path):
     try:
-        if result.convergence:
-            figures["convergence"] = _save(plot_convergence(result), d / "convergence.png")
+        figures[key] = _save(draw(), path)
     except Exception as err:  # a figure that cannot be drawn is reported, the report goes on
-        errors["convergence"] = f"{type(err).__name__}: {err}"
+        errors[key] = f"{type(err).__name__}: {err}"
+
+
+def analyse_case(case: Case, out: str, quick: bool, methods, resolution: dict | None = None) -> dict:
+    """Task: compare one case without exudyn, draw its figures, compute its summary.
+
+    Parameters
+    ----------
+    case : Case
+    out : str
+        The report directory (figures go to ``out/<case.name>/``).
+    quick : bool
+    methods : sequence of str
+        The methods of the case (multibody is left to :func:`multibody_task`).
+    resolution : dict, optional
+        :data:`QUICK` / :data:`FULL` form (default: by ``quick``).
+
+    Returns
+    -------
+    dict
+        ``result`` (ComparisonResult), ``summary``, ``figures``, ``data``,
+        ``figure_errors``, ``wall_time``, ``compare_time``.
+    """
+    import matplotlib
+
+    matplotlib.use("Agg")
+    from .figures import campbell_data, map_data, plot_campbell, plot_convergence, plot_map
+
+    cfg = resolution or (QUICK if quick else FULL)
+    d = Path(out) / case.name
+    d.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    result = compare(case, methods=[m for m in methods if m != "multibody"], modes=cfg["modes"], quick=quick)
+    t_compare = time.perf_counter() - t0
+    system = case.system
+    timings = {"compare": t_compare}
+    t1 = time.perf_counter()
+    summary = case_summary(system, case.settings, result)
+    timings["summary"] = time.perf_counter() - t1
+    figures, data, errors = {}, {}, {}
+    if summary["stable"] is None:
+        # no exact answer at the nominal point: the figures still show where it fails, on a coarse grid
+        # (each failing solve costs seconds)
+        cfg = dict(cfg, campbell_points=min(cfg["campbell_points"], 6), map=(min(cfg["map"][0], 5),
+                                                                             min(cfg["map"][1], 4)))
+    if result.convergence:
+        _figure(figures, errors, "convergence", lambda: plot_convergence(result), d / "convergence.png")
     cs = case.settings["campbell"]
     crit = None
-    if case.settings["critical"]["path"] == cs["path"]:
-        crit = [e.value for e in result.entries if e.method == "impedance" and e.quantity == "critical"
-                and e.value is not None]
-        if not crit and any(e.method == "impedance" and e.quantity == "critical" and e.verdict == "error"
-                            for e in result.entries):
+    if summary["stable"] is not None:
+        crit = [c["value"] for c in summary["critical"] if c["parameter"] == cs["path"]
+                and cs["lo"] <= c["value"] <= cs["hi"]]
+        if not any(r["path"] == cs["path"] for r in summary["scanned"]):
             crit = None
+    t1 = time.perf_counter()
     try:
         data["campbell"] = campbell_data(system, cs["path"], cs["lo"], cs["hi"], cfg["campbell_points"],
-                                         critical=crit, progress=stage("Campbell diagram", weight["campbell"]))
+                                         critical=crit)
         figures["campbell"] = _save(plot_campbell(data["campbell"], result.title), d / "campbell.png")
     except Exception as err:
         errors["campbell"] = f"{type(err).__name__}: {err}"
+    timings["campbell"] = time.perf_counter() - t1
+    t1 = time.perf_counter()
     mp = case.settings["map"]
     try:
         nx, ny = cfg["map"]
-        data["map"] = map_data(system, mp["x"], mp["y"], nx, ny, progress=stage("stability map", weight["map"]))
+        data["map"] = map_data(system, mp["x"], mp["y"], nx, ny)
         nominal = (get_parameter(system, mp["x"]["path"]), get_parameter(system, mp["y"]["path"]))
         figures["map"] = _save(plot_map(data["map"], result.title, nominal), d / "map.png")
     except Exception as err:
         errors["map"] = f"{type(err).__name__}: {err}"
-    if result.runs:
-        try:
-            figures["time_history"] = _save(plot_time_history(result.runs, result.title), d / "time_history.png")
-        except Exception as err:
-            errors["time_history"] = f"{type(err).__name__}: {err}"
-    try:
-        figures["matrix"] = _save(result.plot(), d / "matrix.png")
-    except Exception as err:
-        errors["matrix"] = f"{type(err).__name__}: {err}"
+    timings["map"] = time.perf_counter() - t1
+    summary["failed_points"] = int(data.get("campbell", {}).get("n_failed", 0) + data.get("map", {}).get("n_failed", 0))
+    return {"name": case.name, "result": result, "summary": summary, "figures": figures, "data": data,
+            "figure_errors": errors, "wall_time": time.perf_counter() - t0, "compare_time": t_compare,
+            "timings": timings}
+
+
+def multibody_sides(case: Case, summary: dict) -> list:
+    """Values of the critical parameter where exudyn runs: the case's ``sides``, else the nominal
+    value and its mirror ``c^2 / x0`` beyond the nearest exact limit ``c`` (when in range)."""
+    mb = case.settings["multibody"]
+    crit = case.settings["critical"]
+    if mb.get("sides"):
+        return [float(x) for x in mb["sides"]]
+    x0 = get_parameter(case.system, crit["path"])
+    sides = [float(x0)]
+    cs = [c["value"] for c in summary["critical"] if c["parameter"] == crit["path"]]
+    if cs and x0 > 0:
+        c = min(cs, key=lambda c: abs(c - x0))
+        if c > 0 and crit["lo"] <= c * c / x0 <= crit["hi"]:
+            sides.append(c * c / x0)
+    return sides
+
+
+def multibody_task(case: Case, quick: bool, side: float) -> dict:
+    """Task: one exudyn run of a case (and its companion run), at ``side`` on the critical path.
+
+    Returns
+    -------
+    dict
+        ``entries`` (the multibody entries), ``runs``, ``wall_time``.
+    """
+    t0 = time.perf_counter()
+    quantities = [q for q in case.settings["quantities"] if q in ("nutation", "stable")]
+    res = compare(case, methods=("multibody",), quantities=quantities, multibody={"sides": [float(side)]},
+                  quick=quick)
+    return {"entries": [e for e in res.entries if e.method == "multibody"], "runs": res.runs,
+            "wall_time": time.perf_counter() - t0}
+
+
+def kulla_task(out: str, points, marks) -> list:
+    """Task: Kulla's Figs. 4-7 with the cases' rods marked; the relative paths."""
+    from ..impedance.figures import save_kulla_figures
+
+    return [f"kulla/{p.name}" for p in save_kulla_figures(Path(out) / "kulla", points=points, marks=marks)]
+
+
+def _marks(cases) -> list:
+    out, seen = [], set()
+    for c in cases:
+        for f in c.system.rod_frames:
+            key = (c.name, f.rod.kind, round(f.epsilon, 12), round(f.rho, 12))
+            if key in seen:
+                continue
+            seen.add(key)
+            out.append({"label": f"{c.name} rod {f.index}", "kind": f.rod.kind, "eps": f.epsilon, "rho": f.rho})
+    return out[:12]
+
+
+def _finish_case(section: dict, case: Case, out: Path, mb_results: list) -> None:
+    """Merge the exudyn runs into the comparison, draw the figures that need them, complete the summary."""
+    import matplotlib
+
+    matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
+    from .figures import plot_errors, plot_time_history
+
+    result = section["result"]
+    for mb in mb_results:
+        result.entries.extend(mb["entries"])
+        result.runs.extend(mb["runs"])
+    if mb_results:
+        result.timings["multibody"] = sum(mb["wall_time"] for mb in mb_results)
+        if "multibody" not in result.settings.get("methods_run", ["multibody"]):
+            result.settings["methods_run"] = list(result.settings["methods_run"]) + ["multibody"]
+    d = out / case.name
+    figures, errors = section["figures"], section["figure_errors"]
+    if result.runs:
+        _figure(figures, errors, "time_history", lambda: plot_time_history(result.runs, result.title),
+                d / "time_history.png")
+    _figure(figures, errors, "errors", lambda: plot_errors(result.entries, result.title), d / "errors.png")
     plt.close("all")
-    return {"result": result, "figures": {k: f"{case.name}/{v}" for k, v in figures.items()}, "data": data,
-            "figure_errors": errors, "wall_time": time.perf_counter() - t0, "compare_time": t_compare}
+    s = section["summary"]
+    s["multibody"] = multibody_summary(result)
+    s["conclusion"] = conclusion(s)
+    section["figures"] = {k: f"{case.name}/{v}" for k, v in figures.items()}
+    section["wall_time"] += sum(mb["wall_time"] for mb in mb_results)
+    section["timings"]["multibody"] = sum(mb["wall_time"] for mb in mb_results)
 
 
 def _weights(case: Case, methods, quick: bool) -> dict:
     w = {"compare": 10.0, "campbell": 8.0 if quick else 25.0, "map": 4.0 if quick else 30.0}
     if "multibody" in methods and "multibody" in case.settings["methods"]:
-        w["compare"] += 80.0 if quick else 400.0
+        w["multibody"] = 80.0 if quick else 400.0
     return w
 
 
-def build_report(configs, out, quick: bool = False, methods=None, stream=None) -> dict:
+def _clean(obj):
+    """JSON-able, NaN and inf as None."""
+    if isinstance(obj, dict):
+        return {k: _clean(v) for k, v in obj.items()}
+    if isinstance(obj, list):
+        return [_clean(v) for v in obj]
+    if isinstance(obj, float) and not math.isfinite(obj):
+        return None
+    return obj
+
+
+def build_report(configs, out, quick: bool = False, methods=None, stream=None, jobs: int | None = 1,
+                 scheduler: str | None = None, resolution: dict | None = None) -> dict:
     """Write the verification report for ``configs`` into ``out``.
 
     Parameters
@@ -188,17 +327,28 @@ def build_report(configs, out, quick: bool = False, methods=None, stream=None) -
         Restrict the methods (default: each case's own list).
     stream : file, optional
         Where the progress bar goes (default stderr).
+    jobs : int or None
+        Worker processes for the cases and the exudyn runs (None: the
+        machine's cores; 1: this process).
+    scheduler : str, optional
+        Address of a Dask scheduler to run the tasks on instead.
+    resolution : dict, optional
+        Overrides of :data:`QUICK` / :data:`FULL` (``modes``, ``campbell_points``,
+        ``map`` = (nx, ny), ``kulla_points``), e.g. a coarse draft.
 
     Returns
     -------
     dict
-        The results.json content (with ComparisonResult objects under "_results").
+        The results.json content, with ComparisonResult objects under
+        "_results" and the names of cases without an answer under "failed".
     """
-    from ..impedance.figures import save_kulla_figures
+    from ..cli import to_jsonable
+    from .parallel import executor
 
+    res = dict(QUICK if quick else FULL, **(resolution or {}))
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    cases = [c if isinstance(c, Case) else load_case(c) for c in configs]
+    cases = [copy.copy(c) if isinstance(c, Case) else load_case(c) for c in configs]
     names = set()
     for c in cases:  # unique sub-folders
         base, k = c.name, 2
@@ -213,29 +363,59 @@ def build_report(configs, out, quick: bool = False, methods=None, stream=None) -
     total = sum(sum(w.values()) for _, _, w in plans) + 3.0
     bar = ProgressBar(total, stream)
     t0 = time.perf_counter()
-    done = 0.0
-    sections = []
-    for c, ms, w in plans:
-        sections.append(run_case(c, out, quick, ms, bar, done, w))
-        done += sum(w.values())
-    bar.update(done, "Kulla's Figs. 4-7")
-    kulla = [f"kulla/{p.name}" for p in save_kulla_figures(out / "kulla", points=(QUICK if quick else FULL)["kulla_points"])]
+    pool = executor(jobs, scheduler)
+    done = [0.0]
+
+    def tick(w, msg):
+        done[0] += w
+        bar.update(done[0], msg)
+
+    try:
+        bar.update(0.0, f"{len(cases)} case(s) on {pool.where}")
+        kulla_f = pool.submit(kulla_task, str(out), res["kulla_points"], _marks(cases))
+        case_f = [pool.submit(analyse_case, c, str(out), quick, ms, res) for c, ms, _ in plans]
+        mb_f = []
+        sections = []
+        for (c, ms, w), f in zip(plans, case_f):
+            sec = f.result()
+            tick(w["compare"] + w["campbell"] + w["map"], f"{c.name}: comparison and figures")
+            sections.append(sec)
+            sides = multibody_sides(c, sec["summary"]) if "multibody" in ms and sec["summary"]["stable"] is not None \
+                else []
+            mb_f.append([pool.submit(multibody_task, c, quick, x) for x in sides])
+        for (c, ms, w), sec, fs in zip(plans, sections, mb_f):
+            mbs = []
+            for k, f in enumerate(fs):
+                mbs.append(f.result())
+                tick(w.get("multibody", 0.0) / max(len(fs), 1), f"{c.name}: exudyn run {k + 1}/{len(fs)}")
+            if not fs:
+                tick(w.get("multibody", 0.0), f"{c.name}: no exudyn run")
+            _finish_case(sec, c, out, mbs)
+        kulla = kulla_f.result()
+    finally:
+        pool.close()
     bar.update(total, "writing")
     bar.close()
     meta = {"created": datetime.datetime.now().isoformat(timespec="seconds"), "quick": quick,
             "machine": f"{platform.node()} {platform.machine()} {os.cpu_count()} cores, {platform.system()} "
                        f"{platform.release()}, Python {platform.python_version()}",
-            "wall_time": time.perf_counter() - t0, "command": " ".join(sys.argv) if sys.argv else ""}
-    doc = {"meta": meta, "kulla_figures": kulla,
-           "cases": [{"name": s["result"].name, "title": s["result"].title, "figures": s["figures"],
-                      "figure_errors": s["figure_errors"], "wall_time": s["wall_time"],
+            "wall_time": time.perf_counter() - t0, "command": " ".join(sys.argv) if sys.argv else "",
+            "jobs": pool.jobs, "where": pool.where}
+    failed = [s["name"] for s in sections if s["summary"]["stable"] is None]
+    doc = {"meta": meta, "kulla_figures": kulla, "failed": failed,
+           "cases": [{"name": s["result"].name, "title": s["result"].title, "summary": s["summary"],
+                      "figures": s["figures"], "figure_errors": s["figure_errors"], "wall_time": s["wall_time"],
+                      "timings": s["timings"],
                       "comparison": s["result"].to_dict(), "figure_data": s["data"]} for s in sections]}
-    from ..cli import to_jsonable
-
-    (out / "results.json").write_text(json.dumps(to_jsonable(doc), indent=1))
-    modes = (QUICK if quick else FULL)["modes"]
+    (out / "results.json").write_text(json.dumps(_clean(to_jsonable(doc)), indent=1, allow_nan=False))
+    modes = res["modes"]
     (out / "report.md").write_text(_markdown(doc, sections, modes))
-    (out / "index.html").write_text(_html(doc, sections, modes))
+    if len(sections) == 1:
+        (out / "index.html").write_text(_page(doc, sections[0], modes, kulla=doc["kulla_figures"]))
+    else:
+        (out / "index.html").write_text(_front_page(doc, sections))
+        for s in sections:
+            (out / f"{s['name']}.html").write_text(_page(doc, s, modes, kulla=doc["kulla_figures"], up=True))
     doc["_results"] = [s["result"] for s in sections]
     return doc
 
@@ -243,11 +423,14 @@ def build_report(configs, out, quick: bool = False, methods=None, stream=None) -
 # ------------------------------------------------------------------------------------ writers
 FIGURE_TITLES = {
     "convergence": "Modal error versus N (log-log), both bases, against the exact value",
-    "campbell": "Campbell diagram: exact natural frequencies coloured by growth rate, stability limit "
-                "dashed, N = 1, 2 modal roots overlaid",
-    "map": "Stability map: exact boundary against the N-mode boundaries, false-stability regions hatched",
+    "campbell": "Campbell diagram: exact natural frequencies coloured by growth rate (neutral below "
+                "1e-9 |s|), nutation prograde (up) and retrograde (down), refined stability limits dashed, "
+                "N = 1, 2 modal roots overlaid; right: zoom on the nutation band",
+    "map": "Stability map: exact boundary (refined critical values on every row) against the N-mode boundaries, "
+           "false-stability regions hatched, failed points grey",
     "time_history": "exudyn body rates with the exact model's predicted nutation and growth envelope",
-    "matrix": "Verification matrix at a glance: error / tolerance per entry",
+    "errors": "Error against requirement: every checked entry's relative error versus its tolerance, per method "
+              "(above the diagonal fails)",
 }
 
 METHOD_NOTE = (
@@ -259,109 +442,221 @@ METHOD_NOTE = (
     "'reference' marks the exact model where no literature value exists; 'n/a' a value a method does not "
     "give; 'error' a method that raised (the note says why).")
 
-
-def _summary_rows(sections):
-    rows = []
-    for s in sections:
-        r = s["result"]
-        c = r.counts()
-        rows.append([r.name, r.title, c.get("pass", 0), c.get("FAIL", 0), c.get("error", 0), c.get("n/a", 0),
-                     f"{s['wall_time']:.0f} s"])
-    return rows
-
-
-def _markdown(doc, sections, modes) -> str:
-    m = doc["meta"]
-    lines = ["# spinstab verification report", "",
-             f"Generated {m['created']} ({'quick' if m['quick'] else 'full'} report) on {m['machine']}, "
-             f"in {m['wall_time']:.0f} s.", "", METHOD_NOTE, "",
-             "| case | system | pass | FAIL | error | n/a | time |", "|---|---|---|---|---|---|---|"]
-    lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in _summary_rows(sections)]
-    for s in sections:
-        r = s["result"]
-        case_settings = r.settings
-        lines += ["", f"## {r.title} (`{r.name}`)", ""]
-        if case_settings.get("description"):
-            lines += [case_settings["description"], ""]
-        if case_settings.get("provenance"):
-            lines += [f"Provenance: {case_settings['provenance']}", ""]
-        lines += [f"- {ln}" for ln in _system_lines(r.system)]
-        lines += ["", "### Verification matrix", "", r.markdown(_main_entries(r, modes)), ""]
-        notes = [e for e in r.entries if e.note and e.verdict in ("FAIL", "error", "n/a") and e.method != "modal"
-                 or (e.note and e.verdict in ("FAIL", "error") and e.method == "modal")]
-        if notes:
-            lines += ["Notes:", ""]
-            seen = set()
-            for e in notes:
-                key = (e.quantity, e.component, e.note)
-                if key in seen:
-                    continue
-                seen.add(key)
-                lines.append(f"- {e.quantity} {e.component} {e.label}{' @ ' + e.at if e.at else ''}: {e.note}")
-            lines.append("")
-        for key, path in s["figures"].items():
-            lines += [f"![{FIGURE_TITLES.get(key, key)}]({path})", "", f"*{FIGURE_TITLES.get(key, key)}*", ""]
-        for key, err in s["figure_errors"].items():
-            lines += [f"- figure {key} could not be drawn: {err}"]
-    lines += ["", "## Kulla's Figs. 4-7 reproduced", ""]
-    lines += [f"![Kulla {p}]({p})" for p in doc["kulla_figures"]]
-    return "\n".join(lines) + "\n"
-
-
-def _html_table(headers, rows, verdict_col=None) -> str:
-    out = ["<table><thead><tr>" + "".join(f"<th>{html.escape(str(h))}</th>" for h in headers) + "</tr></thead><tbody>"]
-    for r in rows:
-        cls = ""
-        if verdict_col is not None:
-            cls = {"pass": "pass", "FAIL": "fail", "error": "fail", "n/a": "na", "reference": "ref"}.get(r[verdict_col], "")
-        out.append(f"<tr class='{cls}'>" + "".join(f"<td>{html.escape(str(c))}</td>" for c in r) + "</tr>")
-    out.append("</tbody></table>")
-    return "\n".join(out)
-
+#: Marks images that did not load (a banner at the top, and data-broken-images on <body>).
+IMAGE_CHECK = """<script>window.addEventListener('load',function(){var bad=[];
+document.querySelectorAll('img').forEach(function(i){if(!i.complete||i.naturalWidth===0){bad.push(i.getAttribute('src'));}});
+document.body.setAttribute('data-broken-images',bad.join(' '));document.body.setAttribute('data-images-checked',
+String(document.querySelectorAll('img').length));if(bad.length){var d=document.createElement('p');d.className='failed';
+d.textContent=bad.length+' figure(s) failed to load: '+bad.join(', ');document.body.insertBefore(d,document.body.firstChild);}});
+</script>"""
 
 CSS = """body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em;color:#222}
 table{border-collapse:collapse;font-size:12px;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}
 th{background:#eee}tr.pass td:last-child{background:#d9ecd9}tr.fail td:last-child{background:#f4c6c6;font-weight:bold}
 tr.na td:last-child{color:#888}tr.ref td:last-child{color:#447}td:first-child,td:nth-child(2){text-align:left}
 img{max-width:100%;border:1px solid #ddd;margin:0.3em 0}figure{margin:1em 0}figcaption{font-size:12px;color:#555}
-.note{font-size:12px;color:#444}details{margin:0.5em 0}code{background:#f4f4f4}"""
+.note{font-size:12px;color:#444}details{margin:0.5em 0}code{background:#f4f4f4}
+.answer{border:2px solid #888;padding:0.4em 0.8em;margin:0.6em 0;background:#fafafa}
+.answer.stable{border-color:#3a8a3a}.answer.unstable{border-color:#b22}.answer.failed{border-color:#666;background:#eee}
+.conclusion{font-size:15px;font-weight:bold;margin:0.3em 0}.summary td{text-align:left;vertical-align:top}
+.summary td:first-child{white-space:nowrap;font-weight:bold}.failed{color:#900;font-weight:bold}
+.front td{text-align:left;vertical-align:top}.v-stable{color:#262;font-weight:bold}.v-unstable{color:#b22;font-weight:bold}
+.v-failed{color:#fff;background:#777;font-weight:bold}"""
 
 
-def _html(doc, sections, modes) -> str:
+def _esc(x) -> str:
+    return html.escape(str(x))
+
+
+def _verdict_word(stable) -> str:
+    return "FAILED" if stable is None else ("stable" if stable else "UNSTABLE")
+
+
+def _verdict_class(stable) -> str:
+    return "failed" if stable is None else ("stable" if stable else "unstable")
+
+
+def _g(x, digits=4, unit=""):
+    return "-" if x is None else f"{x:.{digits}g}" + (f" {unit}" if unit else "")
+
+
+def _nearest(s):
+    cs = [c for c in s["critical"] if c["headroom"] is not None]
+    if not cs:
+        return "none in range"
+    c = min(cs, key=lambda c: abs(c["headroom"]))
+    return f"{parameter_name(c['parameter'], unit=False)} = {c['value']:.6g} {c['unit']} ({c['headroom']:+.1f} %)"
+
+
+def _worst_false(s):
+    fs = [f for f in s["false_stability"] if f["intervals"]]
+    if not fs:
+        return "none" if s["false_stability"] else "-"
+    first = s["scanned"][0]["path"] if s["scanned"] else None
+    pref = [f for f in fs if f["parameter"] == first] or fs
+
+    def width(f):
+        return max((b - a) for a, b in f["intervals"]) / max(abs(f["nominal"]), 1e-300)
+
+    f = max(pref, key=width)
+    a, b = max(f["intervals"], key=lambda i: i[1] - i[0])
+    (pa, pb) = f["percent"][f["intervals"].index([a, b])]
+    return (f"{f['label']}: {parameter_name(f['parameter'], unit=False)} {a:.4g} .. {b:.4g} {f['unit']} "
+            f"({pa:+.1f} .. {pb:+.1f} %)")
+
+
+def _exudyn(s):
+    if not s["multibody"]:
+        return "-"
+    words = {True: "decays", False: "grows", None: "undecided/failed"}
+    return "; ".join(f"{at_text(m['at'])}: {words[m['stable']]} ({m['verdict']})" for m in s["multibody"])
+
+
+FRONT_HEADERS = ["case", "exact verdict", "margin [kg m^2]", "rigid-body margin [kg m^2]", "given back",
+                 "nearest limit (headroom)", "widest false stability", "exudyn", "failed points",
+                 "matrix: pass / FAIL / error", "time"]
+
+
+def _front_row(sec):
+    s, r = sec["summary"], sec["result"]
+    c = r.counts()
+    return [r.name, _verdict_word(s["stable"]), _g(s["margin"]), _g(s["rigid_margin"]),
+            "-" if s.get("give_back") is None else f"{100 * s['give_back']:.0f} %", _nearest(s), _worst_false(s),
+            _exudyn(s), str(s.get("failed_points", 0)),
+            f"{c.get('pass', 0)} / {c.get('FAIL', 0)} / {c.get('error', 0)}", f"{sec['wall_time']:.0f} s"]
+
+
+def _markdown(doc, sections, modes) -> str:
     m = doc["meta"]
-    body = [f"<h1>spinstab verification report</h1><p>Generated {html.escape(m['created'])} "
-            f"({'quick' if m['quick'] else 'full'} report) on {html.escape(m['machine'])}, in "
-            f"{m['wall_time']:.0f} s. Data: <a href='results.json'>results.json</a>, "
-            f"<a href='report.md'>report.md</a>.</p><p class='note'>{html.escape(METHOD_NOTE)}</p>",
-            _html_table(["case", "system", "pass", "FAIL", "error", "n/a", "time"], _summary_rows(sections))]
+    lines = ["# spinstab verification report", "",
+             f"Generated {m['created']} ({'quick' if m['quick'] else 'full'} report) on {m['machine']}, "
+             f"{m['where']}, in {m['wall_time']:.0f} s.", ""]
+    if doc["failed"]:
+        lines += [f"**FAILED: no exact answer for {', '.join(doc['failed'])}** (see the case's summary).", ""]
+    lines += ["| " + " | ".join(FRONT_HEADERS) + " |", "|" + "---|" * len(FRONT_HEADERS)]
+    lines += ["| " + " | ".join(str(c).replace("|", "/") for c in _front_row(s)) + " |" for s in sections]
+    lines += ["", METHOD_NOTE]
     for s in sections:
         r = s["result"]
         st = r.settings
-        body.append(f"<h2 id='{html.escape(r.name)}'>{html.escape(r.title)} (<code>{html.escape(r.name)}</code>)</h2>")
+        sm = s["summary"]
+        lines += ["", f"## {r.title} (`{r.name}`)", "", f"**{sm['conclusion']}**", "", "| | |", "|---|---|"]
+        lines += [f"| {a} | {str(b).replace('|', '/')} |" for a, b in summary_rows(sm)]
+        lines.append("")
         if st.get("description"):
-            body.append(f"<p>{html.escape(st['description'])}</p>")
+            lines += [st["description"], ""]
         if st.get("provenance"):
-            body.append(f"<p class='note'>Provenance: {html.escape(st['provenance'])}</p>")
-        body.append("<ul>" + "".join(f"<li>{html.escape(x)}</li>" for x in _system_lines(r.system)) + "</ul>")
-        body.append("<h3>Verification matrix</h3>")
-        body.append(_html_table(r.HEADERS, r.table_rows(_main_entries(r, modes)), verdict_col=7))
-        notes = []
-        seen = set()
-        for e in r.entries:
-            if e.note and e.verdict in ("FAIL", "error") and (e.quantity, e.component, e.note) not in seen:
-                seen.add((e.quantity, e.component, e.note))
-                notes.append(f"<li>{html.escape(e.quantity)} {html.escape(e.component)} {html.escape(e.label)}"
-                             f"{' @ ' + html.escape(e.at) if e.at else ''}: {html.escape(e.note)}</li>")
+            lines += [f"Provenance: {st['provenance']}", ""]
+        lines += [f"- {ln}" for ln in _system_lines(r.system)]
+        lines += ["", "### Verification matrix", "", r.markdown(_main_entries(r, modes)), ""]
+        notes = _notes(r)
         if notes:
-            body.append("<p class='note'>Notes:</p><ul class='note'>" + "".join(notes) + "</ul>")
-        body.append("<details><summary>all entries (every N, both bases)</summary>"
-                    + _html_table(r.HEADERS, r.table_rows(), verdict_col=7) + "</details>")
+            lines += ["Notes:", ""] + [f"- {n}" for n in notes] + [""]
         for key, path in s["figures"].items():
-            body.append(f"<figure><img src='{html.escape(path)}' alt='{html.escape(key)}'>"
-                        f"<figcaption>{html.escape(FIGURE_TITLES.get(key, key))}</figcaption></figure>")
+            lines += [f"![{FIGURE_TITLES.get(key, key)}]({path})", "", f"*{FIGURE_TITLES.get(key, key)}*", ""]
         for key, err in s["figure_errors"].items():
-            body.append(f"<p class='note'>figure {html.escape(key)} could not be drawn: {html.escape(err)}</p>")
-    body.append("<h2>Kulla's Figs. 4-7 reproduced</h2>")
-    body += [f"<figure><img src='{html.escape(p)}' alt='{html.escape(p)}'></figure>" for p in doc["kulla_figures"]]
-    return ("<!DOCTYPE html><html><head><meta charset='utf-8'><title>spinstab verification report</title>"
-            f"<style>{CSS}</style></head><body>" + "\n".join(body) + "</body></html>\n")
+            lines += [f"- figure {key} could not be drawn: {err}"]
+    lines += ["", "## Kulla's Figs. 4-7 reproduced (the cases' rods marked on Figs. 5-7)", ""]
+    lines += [f"![Kulla {p}]({p})" for p in doc["kulla_figures"]]
+    return "\n".join(lines) + "\n"
+
+
+def _notes(r) -> list:
+    out, seen = [], set()
+    for e in r.entries:
+        if e.note and e.verdict in ("FAIL", "error") and (e.quantity, e.component, e.note) not in seen:
+            seen.add((e.quantity, e.component, e.note))
+            at = getattr(e, "at", "")
+            out.append(f"{e.quantity} {e.component} {e.label}{' @ ' + at if at else ''}: {e.note}")
+    return out
+
+
+def _html_table(headers, rows, verdict_col=None, cls="") -> str:
+    out = [f"<table class='{cls}'><thead><tr>" + "".join(f"<th>{_esc(h)}</th>" for h in headers)
+           + "</tr></thead><tbody>"]
+    for r in rows:
+        c = ""
+        if verdict_col is not None:
+            c = {"pass": "pass", "FAIL": "fail", "error": "fail", "n/a": "na", "reference": "ref"}.get(r[verdict_col], "")
+        out.append(f"<tr class='{c}'>" + "".join(f"<td>{_esc(x)}</td>" for x in r) + "</tr>")
+    out.append("</tbody></table>")
+    return "\n".join(out)
+
+
+def _doc(title, body) -> str:
+    return (f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>{_esc(title)}</title>"
+            f"<style>{CSS}</style></head><body>" + "\n".join(body) + IMAGE_CHECK + "</body></html>\n")
+
+
+def _meta_line(doc) -> str:
+    m = doc["meta"]
+    return (f"<p class='note'>Generated {_esc(m['created'])} ({'quick' if m['quick'] else 'full'} report) on "
+            f"{_esc(m['machine'])}, {_esc(m['where'])}, in {m['wall_time']:.0f} s. Data: "
+            f"<a href='results.json'>results.json</a>, <a href='report.md'>report.md</a>.</p>")
+
+
+def _answer_html(s) -> str:
+    rows = "".join(f"<tr><td>{_esc(a)}</td><td>{_esc(b)}</td></tr>" for a, b in summary_rows(s))
+    return (f"<div class='answer {_verdict_class(s['stable'])}'><p class='conclusion'>{_esc(s['conclusion'])}</p>"
+            f"<table class='summary'>{rows}</table></div>")
+
+
+def _page(doc, s, modes, kulla=(), up=False) -> str:
+    r = s["result"]
+    st = r.settings
+    body = []
+    if up:
+        body.append("<p><a href='index.html'>&larr; all cases</a></p>")
+    body.append(f"<h1>{_esc(r.title)} (<code>{_esc(r.name)}</code>)</h1>")
+    body.append(_answer_html(s["summary"]))
+    if not up:
+        body.append(_meta_line(doc))
+    if st.get("description"):
+        body.append(f"<p>{_esc(st['description'])}</p>")
+    if st.get("provenance"):
+        body.append(f"<p class='note'>Provenance: {_esc(st['provenance'])}</p>")
+    body.append("<ul class='note'>" + "".join(f"<li>{_esc(x)}</li>" for x in _system_lines(r.system)) + "</ul>")
+    order = ["map", "campbell", "convergence", "time_history", "errors"]
+    figs = sorted(s["figures"].items(), key=lambda kv: order.index(kv[0]) if kv[0] in order else 99)
+    for key, path in figs[:2]:
+        body.append(f"<figure><img src='{_esc(path)}' alt='{_esc(key)}'>"
+                    f"<figcaption>{_esc(FIGURE_TITLES.get(key, key))}</figcaption></figure>")
+    body.append("<h2>Verification matrix</h2>")
+    body.append(f"<p class='note'>{_esc(METHOD_NOTE)}</p>")
+    body.append(_html_table(r.HEADERS, r.table_rows(_main_entries(r, modes)), verdict_col=7))
+    notes = _notes(r)
+    if notes:
+        body.append("<p class='note'>Notes:</p><ul class='note'>" + "".join(f"<li>{_esc(n)}</li>" for n in notes)
+                    + "</ul>")
+    body.append("<details><summary>all entries (every N, both bases)</summary>"
+                + _html_table(r.HEADERS, r.table_rows(), verdict_col=7) + "</details>")
+    for key, path in figs[2:]:
+        body.append(f"<figure><img src='{_esc(path)}' alt='{_esc(key)}'>"
+                    f"<figcaption>{_esc(FIGURE_TITLES.get(key, key))}</figcaption></figure>")
+    for key, err in s["figure_errors"].items():
+        body.append(f"<p class='failed'>figure {_esc(key)} could not be drawn: {_esc(err)}</p>")
+    if kulla and not up:
+        body.append("<h2>Kulla's Figs. 4-7 reproduced (this case's rods marked on Figs. 5-7)</h2>")
+        body += [f"<figure><img src='{_esc(p)}' alt='{_esc(p)}'></figure>" for p in kulla]
+    return _doc(f"spinstab: {r.title}", body)
+
+
+def _front_page(doc, sections) -> str:
+    body = ["<h1>spinstab verification report</h1>", _meta_line(doc)]
+    if doc["failed"]:
+        body.append(f"<p class='failed'>FAILED: no exact answer for {_esc(', '.join(doc['failed']))}.</p>")
+    rows = []
+    for s in sections:
+        cells = _front_row(s)
+        v = s["summary"]["stable"]
+        rows.append("<tr>" + f"<td><a href='{_esc(s['name'])}.html'>{_esc(s['result'].title)}</a><br>"
+                    f"<code>{_esc(s['name'])}</code></td>"
+                    + f"<td class='v-{_verdict_class(v)}'>{_esc(cells[1])}</td>"
+                    + "".join(f"<td>{_esc(c)}</td>" for c in cells[2:]) + "</tr>"
+                    + f"<tr><td colspan='{len(cells)}' class='note'>{_esc(s['summary']['conclusion'])}</td></tr>")
+    body.append("<table class='front'><thead><tr>" + "".join(f"<th>{_esc(h)}</th>" for h in FRONT_HEADERS)
+                + "</tr></thead><tbody>" + "".join(rows) + "</tbody></table>")
+    body.append(f"<p class='note'>{_esc(METHOD_NOTE)}</p>")
+    body.append("<h2>Kulla's Figs. 4-7 reproduced (the cases' rods marked on Figs. 5-7)</h2>")
+    body += [f"<figure><img src='{_esc(p)}' alt='{_esc(p)}'></figure>" for p in doc["kulla_figures"]]
+    return _doc("spinstab verification report", body)

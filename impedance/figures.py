@@ -114,7 +114,7 @@ def figure4(r_values=FIG4_R, rho: float = 0.0, points: int = 200) -> Figure:
     matplotlib.figure.Figure
     """
     x, m1, m2 = fig4_data(r_values, rho, points)
-    fig = Figure(figsize=(6.4, 4.8))
+    fig = Figure(figsize=(8.4, 4.8), layout="constrained")
     ax = fig.add_subplot()
     for k, r in enumerate(r_values):
         line, = ax.plot(x, m1[k], "-", label=f"R = {r:g}, Model 1 (eq. 31)")
@@ -128,13 +128,13 @@ def figure4(r_values=FIG4_R, rho: float = 0.0, points: int = 200) -> Figure:
                  f"rho = {rho:g}\n{_CITE}", fontsize=9)
     ax.text(0.02, 0.97, f"eq. 33/34 with 1/beta1^4 = {INV_BETA1_4:.6f} (scan: 0.0807)",
             transform=ax.transAxes, va="top", fontsize=7)
-    ax.legend(fontsize=6, ncol=2, loc="center left")
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     ax.grid(alpha=0.3)
     return fig
 
 
-def _z_figure(number, name, eps, values, rhos, limits=None, pole=None) -> Figure:
-    fig = Figure(figsize=(6.4, 4.8))
+def _z_figure(number, name, eps, values, rhos, limits=None, pole=None, marks=()) -> Figure:
+    fig = Figure(figsize=(7.6, 4.8), layout="constrained")
     ax = fig.add_subplot()
     for k, rho in enumerate(rhos):
         line, = ax.loglog(eps, values[k], label=f"rho = {rho:g}")
@@ -144,22 +144,58 @@ def _z_figure(number, name, eps, values, rhos, limits=None, pole=None) -> Figure
         ax.plot([], [], "<", color="k", label="eq. 27 (cable, eps = 0)")
     if pole is not None:
         ax.axvline(pole, color="0.5", ls="--", lw=0.8, label=f"pole eps = 1/beta1^4 = {pole:.6f}")
+    for k, (label, e, v) in enumerate(marks):
+        if np.isfinite(v) and v > 0:
+            ax.plot([e], [v], marker="*", ls="", ms=12, mec="k", mew=0.6, color=f"C{(k + 5) % 10}", label=label)
     ax.set_xlabel(r"$\varepsilon = EI/(\bar\Omega_3^2 \mu l^4)$")
     ax.set_ylabel(f"${name}$ (m = 0, $\\omega$ = 0)")
     ax.set_title(f"Fig. {number}: parameter plot of the coefficients {name.replace('_', '')}\n{_CITE}",
                  fontsize=9)
     ax.grid(alpha=0.3, which="both")
-    ax.legend(fontsize=7)
+    ax.legend(fontsize=7, loc="upper left", bbox_to_anchor=(1.02, 1.0), borderaxespad=0.0)
     return fig
 
 
-def figures_5_to_7(points: int = 41):
+def case_marks(marks):
+    """Z values at the (eps, rho) of given rods, for the stars of Figs. 5-7.
+
+    Parameters
+    ----------
+    marks : sequence of dict
+        ``{"label", "kind" ("radial"/"axial"), "eps", "rho"}``, Kulla's
+        eps = EI/(W^2 mu l^4) and rho = r/l of one rod of a craft.
+
+    Returns
+    -------
+    radial, axial : list of (label, eps, Z1, Z8), list of (label, eps, Z9)
+        Z at omega = 0 and m = 0 (the figures' curves; a tip mass is not
+        included), NaN where the rod's eps is outside what the solvers accept.
+    """
+    from .radial import RadialRodSolver
+
+    radial, axial = [], []
+    for m in marks or ():
+        label, e, rho = m["label"] + f" (eps {m['eps']:.3g}, rho {m['rho']:.3g})", float(m["eps"]), float(m["rho"])
+        try:
+            if m["kind"] == "radial":
+                Z = RadialRodSolver(e, rho, 0.0).z_integrals(0.0)
+                radial.append((label, e, float(Z[0].real), float(Z[7].real)))
+            else:
+                axial.append((label, e, float(kulla_axial_z(np.array([e]), rho)[0][0])))
+        except Exception:  # a mark that cannot be computed is left out of the figure, not guessed
+            continue
+    return radial, axial
+
+
+def figures_5_to_7(points: int = 41, marks=None):
     """Fig. 5 (Z1), 6 (Z8) and 7 (Z9) as three Figures.
 
     Parameters
     ----------
     points : int
         Samples of eps per curve (log-spaced).
+    marks : sequence of dict, optional
+        Rods of crafts to mark with a star at their (eps, rho) (see :func:`case_marks`).
 
     Returns
     -------
@@ -168,15 +204,16 @@ def figures_5_to_7(points: int = 41):
     eps_r = np.logspace(np.log10(RADIAL_EPS[0]), np.log10(RADIAL_EPS[1]), int(points))
     z1, z8 = radial_z_data(eps_r)
     rhos = np.asarray(RADIAL_RHOS)
-    f5 = _z_figure(5, "Z_1", eps_r, z1, RADIAL_RHOS, limits=cable_z1(rhos))
-    f6 = _z_figure(6, "Z_8", eps_r, z8, RADIAL_RHOS, limits=cable_z8(rhos))
+    rad, axi = case_marks(marks)
+    f5 = _z_figure(5, "Z_1", eps_r, z1, RADIAL_RHOS, limits=cable_z1(rhos), marks=[(m[0], m[1], m[2]) for m in rad])
+    f6 = _z_figure(6, "Z_8", eps_r, z8, RADIAL_RHOS, limits=cable_z8(rhos), marks=[(m[0], m[1], m[3]) for m in rad])
     # dense near the pole: eps = pole (1 + d), d log-spaced
     eps_a = INV_BETA1_4 * (1.0 + np.logspace(-2.0, np.log10(AXIAL_EPS_MAX / INV_BETA1_4 - 1.0), int(points)))
-    f7 = _z_figure(7, "Z_9", eps_a, axial_z9_data(eps_a), AXIAL_RHOS, pole=INV_BETA1_4)
+    f7 = _z_figure(7, "Z_9", eps_a, axial_z9_data(eps_a), AXIAL_RHOS, pole=INV_BETA1_4, marks=axi)
     return f5, f6, f7
 
 
-def save_kulla_figures(out_dir, points: int | None = None) -> list[pathlib.Path]:
+def save_kulla_figures(out_dir, points: int | None = None, marks=None) -> list[pathlib.Path]:
     """Write fig4.png .. fig7.png (Kulla's Fig. 4-7) into ``out_dir``.
 
     Parameters
@@ -186,6 +223,8 @@ def save_kulla_figures(out_dir, points: int | None = None) -> list[pathlib.Path]
     points : int, optional
         Samples per curve (default: 200 for Fig. 4, 41 for Fig. 5-7); a
         small value gives a quick draft.
+    marks : sequence of dict, optional
+        Rods to mark on Figs. 5-7 (:func:`case_marks`).
 
     Returns
     -------
@@ -194,7 +233,7 @@ def save_kulla_figures(out_dir, points: int | None = None) -> list[pathlib.Path]
     """
     out = pathlib.Path(out_dir)
     out.mkdir(parents=True, exist_ok=True)
-    figs = [figure4(points=points or 200), *figures_5_to_7(points or 41)]
+    figs = [figure4(points=points or 200), *figures_5_to_7(points or 41, marks)]
     paths = []
     for number, fig in zip(range(4, 8), figs):
         path = out / f"fig{number}.png"
