@@ -545,7 +545,10 @@ def plot_errors(entries, title: str = "") -> Figure:
     ax.fill_between([lo, hi], [lo, hi], [hi, hi], color="#f4d6d6", alpha=0.6, lw=0)
     ax.plot([lo, hi], [lo, hi], color="C3", lw=1)
     handles = [Patch(color="#f4d6d6", label="error > requirement: FAIL")]
-    for k, m in enumerate(methods):
+    known = {"impedance": 0, "modal": 1, "multibody": 2}  # the same colour for a method in every report
+    others = [x for x in methods if x not in known]
+    for m in methods:
+        k = known[m] if m in known else 3 + others.index(m)
         sel = [e for e in checked if e.method == m]
         err = np.array([max(e.error, floor) for e in sel])
         tol = np.array([max(e.tolerance, floor) for e in sel])
