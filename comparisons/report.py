@@ -44,10 +44,11 @@ from pathlib import Path
 from ..paths import get_parameter
 from .cases import Case, load_case
 from .harness import ComparisonResult, compare
-from .summary import at_text, case_summary, conclusion, multibody_summary, parameter_name, summary_rows
+from .summary import (at_text, case_summary, conclusion, multibody_summary, pair_text, parameter_name,
+                      summary_rows)
 
 QUICK = {"modes": (1, 2, 4, 8), "campbell_points": 40, "map": (14, 10), "kulla_points": 30}
-FULL = {"modes": (1, 2, 4, 8, 16), "campbell_points": 80, "map": (40, 30), "kulla_points": None}
+FULL = {"modes": (1, 2, 4, 8, 16), "campbell_points": 80, "map": (30, 20), "kulla_points": None}
 
 
 class ProgressBar:
@@ -501,7 +502,7 @@ def _worst_false(s):
     f = max(pref, key=width)
     a, b = max(f["intervals"], key=lambda i: i[1] - i[0])
     (pa, pb) = f["percent"][f["intervals"].index([a, b])]
-    return (f"{f['label']}: {parameter_name(f['parameter'], unit=False)} {a:.4g} .. {b:.4g} {f['unit']} "
+    return (f"{f['label']}: {parameter_name(f['parameter'], unit=False)} {pair_text(a, b)} {f['unit']} "
             f"({pa:+.1f} .. {pb:+.1f} %)")
 
 

@@ -299,10 +299,19 @@ def _num(x, unit=""):
     return "-" if x is None else f"{x:.4g}{(' ' + unit) if unit else ''}"
 
 
+def pair_text(lo: float, hi: float, digits: int = 4) -> str:
+    """``"412.24 .. 412.29"``: the fewest significant digits (at least ``digits``) that tell the ends apart."""
+    for d in range(digits, 13):
+        a, b = f"{lo:.{d}g}", f"{hi:.{d}g}"
+        if a != b:
+            break
+    return f"{a} .. {b}"
+
+
 def interval_text(lo, hi, path) -> str:
     """``"spin rate W 0.792 .. 3 rad/s"``."""
     u = parameter_unit(path)
-    return f"{parameter_name(path, unit=False)} {lo:.4g} .. {hi:.4g}{(' ' + u) if u else ''}"
+    return f"{parameter_name(path, unit=False)} {pair_text(lo, hi)}{(' ' + u) if u else ''}"
 
 
 def conclusion(s: dict) -> str:
@@ -401,4 +410,4 @@ def is_failed(summary: dict) -> bool:
 
 
 __all__ = ["case_summary", "parameter_name", "parameter_unit", "scanned_ranges", "rigid_system", "modal_labels",
-           "multibody_summary", "conclusion", "summary_rows", "interval_text", "is_failed", "at_text"]
+           "multibody_summary", "conclusion", "summary_rows", "interval_text", "pair_text", "is_failed", "at_text"]
