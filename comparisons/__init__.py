@@ -14,7 +14,9 @@ Public API (SI units)::
   catalogue (``comparisons/cases/*.toml``: system + ``[compare]`` table)
 - :func:`assert_methods_agree`, :func:`check_methods`, :func:`assert_literature`:
   pytest gates
-- :func:`build_report`: ``spinstab report``
+- :func:`build_report`: ``spinstab report`` (``jobs=``, ``scheduler=``: :mod:`.parallel`)
+- :func:`case_summary`: the answer of one case (verdict, margins, limits with
+  headroom, falsely stable intervals per truncated model, exudyn, conclusion)
 - :data:`ROTATING_CANTILEVER_TABLE`: the literature table (with provenance)
 """
 
@@ -22,6 +24,13 @@ from .cases import Case, catalogue, catalogue_paths, default_settings, get_case,
 from .gates import assert_literature, assert_methods_agree, check_methods
 from .harness import ComparisonResult, Entry, compare
 from .literature import REFERENCES, ROTATING_CANTILEVER_PROVENANCE, ROTATING_CANTILEVER_TABLE, Reference
+
+
+def case_summary(*args, **kwargs):
+    """See :func:`spinstab.comparisons.summary.case_summary`."""
+    from .summary import case_summary as _summary
+
+    return _summary(*args, **kwargs)
 
 
 def build_report(*args, **kwargs):
@@ -33,4 +42,5 @@ def build_report(*args, **kwargs):
 
 __all__ = ["Case", "catalogue", "catalogue_paths", "default_settings", "get_case", "load_case",
            "assert_literature", "assert_methods_agree", "check_methods", "ComparisonResult", "Entry", "compare",
-           "REFERENCES", "ROTATING_CANTILEVER_PROVENANCE", "ROTATING_CANTILEVER_TABLE", "Reference", "build_report"]
+           "REFERENCES", "ROTATING_CANTILEVER_PROVENANCE", "ROTATING_CANTILEVER_TABLE", "Reference", "build_report",
+           "case_summary"]

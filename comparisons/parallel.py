@@ -33,13 +33,17 @@ def default_jobs() -> int:
 
 
 class _Done:
-    """A finished task (value or exception) with the Future interface the report uses."""
+    """A finished task (value or exception) with the Future interface the report uses
+    (``done()``, ``result()``)."""
 
     def __init__(self, fn, args):
         try:
             self._value, self._error = fn(*args), None
         except Exception as err:  # re-raised by result(), as a pool's future would
             self._value, self._error = None, err
+
+    def done(self) -> bool:
+        return True
 
     def result(self, timeout=None):
         if self._error is not None:

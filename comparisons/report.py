@@ -375,15 +375,22 @@ def build_report(configs, out, quick: bool = False, methods=None, stream=None, j
         bar.update(0.0, f"{len(cases)} case(s) on {pool.where}")
         kulla_f = pool.submit(kulla_task, str(out), res["kulla_points"], _marks(cases))
         case_f = [pool.submit(analyse_case, c, str(out), quick, ms, res) for c, ms, _ in plans]
-        mb_f = []
-        sections = []
-        for (c, ms, w), f in zip(plans, case_f):
-            sec = f.result()
-            tick(w["compare"] + w["campbell"] + w["map"], f"{c.name}: comparison and figures")
-            sections.append(sec)
-            sides = multibody_sides(c, sec["summary"]) if "multibody" in ms and sec["summary"]["stable"] is not None \
-                else []
-            mb_f.append([pool.submit(multibody_task, c, quick, x) for x in sides])
+        # tasks finish in any order; the results are collected in the cases' order
+        sections, mb_f = [None] * len(plans), [None] * len(plans)
+        pending = set(range(len(plans)))
+        while pending:
+            for k in sorted(pending):
+                c, ms, w = plans[k]
+                if not case_f[k].done() and len(pending) > 1:
+                    continue
+                sec = sections[k] = case_f[k].result()
+                pending.discard(k)
+                tick(w["compare"] + w["campbell"] + w["map"], f"{c.name}: comparison and figures")
+                ok = "multibody" in ms and sec["summary"]["stable"] is not None
+                mb_f[k] = [pool.submit(multibody_task, c, quick, x) for x in (multibody_sides(c, sec["summary"])
+                                                                               if ok else [])]
+            if pending:
+                time.sleep(0.2)
         for (c, ms, w), sec, fs in zip(plans, sections, mb_f):
             mbs = []
             for k, f in enumerate(fs):

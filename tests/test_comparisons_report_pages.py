@@ -180,3 +180,17 @@ def test_a_report_whose_exact_computations_all_fail_shows_them_failed_and_exits_
     assert m["n_failed"] == len(m["x"]) * len(m["y"]) and case["summary"]["failed_points"] >= m["n_failed"]
     html = (tmp_path / "out" / "index.html").read_text()
     assert "answer failed" in html and "NO ANSWER" in html
+
+
+@pytest.mark.slow
+def test_exudyn_runs_in_worker_processes_equal_the_serial_runs(tmp_path):
+    """The two exudyn runs of the main case (each with its companion run) as parallel tasks."""
+    case = get_case("radial_booms_hub_inertia")
+    docs = []
+    for jobs in (1, 2):
+        build_report([case], tmp_path / str(jobs), quick=True, methods=("impedance", "multibody"), jobs=jobs,
+                     resolution=DRAFT, stream=open(os.devnull, "w"))
+        docs.append(_strip(json.loads((tmp_path / str(jobs) / "results.json").read_text())))
+    a, b = (d["cases"][0] for d in docs)
+    assert [m for m in a["summary"]["multibody"]] == [m for m in b["summary"]["multibody"]]
+    assert len(a["summary"]["multibody"]) == 2 and a == b
