@@ -92,7 +92,7 @@ class DaskExecutor:
         except ImportError:
             raise ConfigError("--scheduler", "needs dask.distributed: pip install 'spinstab[dist]'") from None
         try:
-            self._client = Client(address, timeout=30)
+            self._client = Client(address, timeout=10)
         except Exception as err:  # unreachable or refused: a user error, said plainly
             raise ConfigError("--scheduler", f"cannot connect to the Dask scheduler at {address!r}: "
                                              f"{type(err).__name__}: {err}") from None

@@ -194,3 +194,12 @@ def test_exudyn_runs_in_worker_processes_equal_the_serial_runs(tmp_path):
     a, b = (d["cases"][0] for d in docs)
     assert [m for m in a["summary"]["multibody"]] == [m for m in b["summary"]["multibody"]]
     assert len(a["summary"]["multibody"]) == 2 and a == b
+
+
+def test_report_bad_jobs_is_refused_with_exit_2(tmp_path, capsys):
+    assert main(["report", str(tmp_path / "missing.toml"), "--out", str(tmp_path / "o")]) == 2
+    cfg = tmp_path / "hair.toml"
+    cfg.write_text(HAIR)
+    for bad in ("0", "two"):
+        assert main(["report", str(cfg), "--out", str(tmp_path / "o"), "--jobs", bad]) == 2
+        assert "--jobs" in capsys.readouterr().err
