@@ -134,7 +134,7 @@ def figure4(r_values=FIG4_R, rho: float = 0.0, points: int = 200) -> Figure:
 
 
 def _z_figure(number, name, eps, values, rhos, limits=None, pole=None, marks=()) -> Figure:
-    fig = Figure(figsize=(7.6, 4.8), layout="constrained")
+    fig = Figure(figsize=(9.0, 4.8), layout="constrained")
     ax = fig.add_subplot()
     for k, rho in enumerate(rhos):
         line, = ax.loglog(eps, values[k], label=f"rho = {rho:g}")
