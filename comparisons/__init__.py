@@ -16,7 +16,9 @@ Public API (SI units)::
   :func:`assert_literature`: pytest gates
 - :class:`Method` (``from_function``, ``from_state_space``, ``from_time_history``,
   ``from_values``), :func:`load_method`: the protocol every model is compared through
-- :func:`build_report`: ``spinstab report``
+- :func:`build_report`: ``spinstab report`` (``jobs=``, ``scheduler=``: :mod:`.parallel`)
+- :func:`case_summary`: the answer of one case (verdict, margins, limits with
+  headroom, falsely stable intervals per truncated model, exudyn, conclusion)
 - :data:`ROTATING_CANTILEVER_TABLE`: the literature table (with provenance)
 """
 
@@ -25,6 +27,13 @@ from .gates import assert_literature, assert_matches_exact, assert_methods_agree
 from .methods import Method, Value, as_method, load_method
 from .harness import ComparisonResult, Entry, compare
 from .literature import REFERENCES, ROTATING_CANTILEVER_PROVENANCE, ROTATING_CANTILEVER_TABLE, Reference
+
+
+def case_summary(*args, **kwargs):
+    """See :func:`spinstab.comparisons.summary.case_summary`."""
+    from .summary import case_summary as _summary
+
+    return _summary(*args, **kwargs)
 
 
 def build_report(*args, **kwargs):
@@ -37,4 +46,5 @@ def build_report(*args, **kwargs):
 __all__ = ["Case", "catalogue", "catalogue_paths", "default_settings", "get_case", "load_case",
            "assert_literature", "assert_matches_exact", "assert_methods_agree", "Method", "Value", "as_method",
            "load_method", "check_methods", "ComparisonResult", "Entry", "compare",
-           "REFERENCES", "ROTATING_CANTILEVER_PROVENANCE", "ROTATING_CANTILEVER_TABLE", "Reference", "build_report"]
+           "REFERENCES", "ROTATING_CANTILEVER_PROVENANCE", "ROTATING_CANTILEVER_TABLE", "Reference", "build_report",
+           "case_summary"]

@@ -68,6 +68,18 @@ def _status(results, users, strict) -> int:
     return 1 if bad else 0
 
 
+def _jobs(text):
+    if text is None:
+        return None
+    try:
+        n = int(text)
+    except ValueError:
+        raise ConfigError("--jobs", f"must be a positive integer, got {text!r}") from None
+    if n < 1:
+        raise ConfigError("--jobs", f"must be a positive integer, got {text!r}")
+    return n
+
+
 def _cmd_report(args) -> int:
     from .report import build_report
 
@@ -77,9 +89,11 @@ def _cmd_report(args) -> int:
     # every input checked before the output folder is created (nothing half-written)
     check_output_dir(args.out, "--out")
     methods = _methods(args.methods) if args.methods else None
-    cases = [load_case(c) for c in args.config]
+    jobs = _jobs(args.jobs)
+    cases = [load_case(c) for c in args.config]  # every input checked before any work starts
     users = _against(args)
-    doc = build_report(cases, args.out, quick=args.quick, methods=methods, against=users, rtol=_rtol(args))
+    doc = build_report(cases, args.out, quick=args.quick, methods=methods, against=users, rtol=_rtol(args),
+                       jobs=jobs, scheduler=args.scheduler)
     n_fail = sum(len(r.failures) for r in doc["_results"])
     n_ok = sum(r.counts().get(v, 0) for r in doc["_results"] for v in ("pass", "converged", "accurate"))
     line = (f"report written to {args.out}/index.html (report.md, results.json) in {time.perf_counter() - t0:.0f} s; "
@@ -88,6 +102,15 @@ def _cmd_report(args) -> int:
         n_inacc = sum(len(r.inaccurate([u.name for u in users])) for r in doc["_results"])
         line += f"; {', '.join(u.name for u in users)}: {n_inacc} entries INACCURATE or failing"
     print(line, file=sys.stdout)
+    for case in doc["cases"]:
+        print(f"  {case['name']}: {case['summary']['conclusion']}", file=sys.stdout)
+    if doc["failed"]:
+        for case in doc["cases"]:
+            if case["name"] in doc["failed"]:
+                why = "; ".join(case["summary"]["errors"])[:500]
+                print(f"spinstab: error: {case['name']}: no exact answer (the report shows it as failed): {why}",
+                      file=sys.stderr)
+        return 3
     return _status(doc["_results"], users, args.strict)
 
 
@@ -134,6 +157,11 @@ def register(sub):
     p.add_argument("--methods", help="comma list restricting the methods (impedance,modal,multibody)")
     p.add_argument("--strict", action="store_true", help="exit 1 if any entry fails")
     _add_against(p)
+    p.add_argument("--jobs", help="worker processes for the cases and the exudyn runs (default: the machine's "
+                                  "cores; 1: in this process)")
+    p.add_argument("--scheduler", metavar="ADDRESS", help="run the tasks on a Dask cluster (dask.distributed "
+                                                          "scheduler address, e.g. tcp://host:8786; needs the "
+                                                          "'dist' extra)")
     p.set_defaults(func=_cmd_report)
     p = sub.add_parser("compare", help="print the verification matrix of one configuration")
     p.add_argument("config", help="case file or system description")
