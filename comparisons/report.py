@@ -470,8 +470,8 @@ d.textContent=bad.length+' figure(s) failed to load: '+bad.join(', ');document.b
 
 CSS = """body{font-family:sans-serif;max-width:1200px;margin:auto;padding:1em;color:#222}
 table{border-collapse:collapse;font-size:12px;margin:0.5em 0}td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}
-th{background:#eee}tr.pass td:last-child{background:#d9ecd9}tr.fail td:last-child{background:#f4c6c6;font-weight:bold}
-tr.na td:last-child{color:#888}tr.ref td:last-child{color:#447}td:first-child,td:nth-child(2){text-align:left}
+th{background:#eee}td.cell-ok{background:#d9ecd9}td.cell-bad{background:#f4c6c6;font-weight:bold}
+td.cell-na{color:#888}td.cell-ref{color:#447}td:first-child,td:nth-child(2){text-align:left}
 img{max-width:100%;border:1px solid #ddd;margin:0.3em 0}figure{margin:1em 0}figcaption{font-size:12px;color:#555}
 .note{font-size:12px;color:#444}details{margin:0.5em 0}code{background:#f4f4f4}
 .answer{border:2px solid #888;padding:0.4em 0.8em;margin:0.6em 0;background:#fafafa}
@@ -589,15 +589,21 @@ def _notes(r) -> list:
     return out
 
 
+#: verdict words -> the class of their table cell (the verdict and the accuracy column are coloured)
+_CELL = {"pass": "ok", "converged": "ok", "accurate": "ok", "FAIL": "bad", "error": "bad", "INACCURATE": "bad",
+         "n/a": "na", "reference": "ref"}
+
+
 def _html_table(headers, rows, verdict_col=None, cls="") -> str:
     out = [f"<table class='{cls}'><thead><tr>" + "".join(f"<th>{_esc(h)}</th>" for h in headers)
            + "</tr></thead><tbody>"]
+    coloured = {verdict_col} | ({list(headers).index("accuracy")} if verdict_col is not None and "accuracy" in headers
+                                else set())
     for r in rows:
-        c = ""
-        if verdict_col is not None:
-            c = {"pass": "pass", "converged": "pass", "accurate": "pass", "FAIL": "fail", "error": "fail",
-                 "INACCURATE": "fail", "n/a": "na", "reference": "ref"}.get(r[verdict_col], "")
-        out.append(f"<tr class='{c}'>" + "".join(f"<td>{_esc(x)}</td>" for x in r) + "</tr>")
+        tr = _CELL.get(r[verdict_col], "") if verdict_col is not None else ""
+        cells = "".join(f"<td class='cell-{_CELL.get(x, '')}'>{_esc(x)}</td>" if k in coloured and _CELL.get(x)
+                        else f"<td>{_esc(x)}</td>" for k, x in enumerate(r))
+        out.append(f"<tr class='{tr}'>" + cells + "</tr>")
     out.append("</tbody></table>")
     return "\n".join(out)
 
