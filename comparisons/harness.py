@@ -98,7 +98,7 @@ MODAL_SAFETY = 3.0
 MODAL_FLOOR = 1e-9
 #: Multibody: number of combined standard uncertainties allowed.
 MULTIBODY_SIGMAS = 3.0
-#: Multibody: relative error of four ANCF cable elements (exudyn-notes.md: 4 elements within 1e-5).
+#: Multibody: relative error of four ANCF cable elements (multibody/DESIGN.md, "Element count and time step").
 MULTIBODY_ELEMENT_ERROR = 1e-5
 #: Default mode counts and bases.
 DEFAULT_MODES = (1, 2, 4, 8, 16)

@@ -17,7 +17,8 @@ Sources
     (1981) 1459-1466; the same values in Wright, Smith, Thresher and Wang,
     "Vibration modes of centrifugally stiffened beams", J. Appl. Mech. 49
     (1982) 197-202. Copied (six decimals, as printed) from
-    /work/shared/docs/physics.md and tests/test_impedance_rod_solvers.py.
+    the papers (impedance/DERIVATION.md, "Reference results and checks")
+    and tests/test_impedance_rod_solvers.py.
     Tolerance: half a unit of the sixth decimal.
 ``kulla_eq29a``
     Kulla's cable-boom criterion (eq. 27, 29a, 29b; origin inertially fixed,

@@ -640,7 +640,7 @@ def reduced_criterion(system: System, axis: int = 2, z: str = "exact") -> float:
     ``I3 - I1 - S_i (mu l + m) l^2 Z8 - S_j (mu l + m) h^2 Z1
     - S_k (mu l + m) l^2 Z9 + R/W`` (composite I's; rods along the principal
     axes; ``axis=1``: I1 -> I2 and rods along 1 and 2 exchanged). Note that
-    it does not see a supercritical axial rod (physics.md).
+    it does not see a supercritical axial rod (impedance/DERIVATION.md, "Reference results and checks").
 
     Returns
     -------
@@ -793,7 +793,7 @@ def model2_margin(I1, I3, mass_per_length, length, root, epsilon):
     the centre of mass; Z9 from eq. 26b. Eq. 32 is eq. 28 for this pair
     (symmetric, so the translation decouples and eq. 26a reduces to it).
     It does not test whether the rods are supercritical (eps < 1/beta1^4),
-    which is unstable (physics.md).
+    which is unstable (impedance/DERIVATION.md, "Reference results and checks").
 
     Parameters
     ----------

@@ -221,7 +221,7 @@ class ImpedanceModel:
     # -- zero frequency ---------------------------------------------------------------
 
     def margin_matrix(self) -> np.ndarray:
-        """K (physics.md), kg m^2, shape (2, 2), from A(0).
+        """K (impedance/DERIVATION.md, "The margin matrix K and eq. 26a"), kg m^2, shape (2, 2), from A(0).
 
         A(0) restricted to (Omega1, Omega2) after eliminating (c1, c2) (free
         translation) equals W [[0, 1], [-1, 0]] K: the transverse moments of
@@ -312,7 +312,7 @@ def impedance_matrix(system: System, s) -> np.ndarray:
 
 
 def margin_matrix(system: System) -> np.ndarray:
-    """The 2x2 margin matrix K of physics.md, kg m^2 (see :meth:`ImpedanceModel.margin_matrix`)."""
+    """The 2x2 margin matrix K (impedance/DERIVATION.md), kg m^2 (see :meth:`ImpedanceModel.margin_matrix`)."""
     return ImpedanceModel(system).margin_matrix()
 
 

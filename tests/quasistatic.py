@@ -1,4 +1,4 @@
-"""Independent quasi-static margin matrix K (physics.md), for cross-checking the impedance code.
+"""Independent quasi-static margin matrix K (impedance/DERIVATION.md, "Reference results and checks"), for cross-checking the impedance code.
 
 The spin vector W (t1, t2, 1) is held fixed in the body; every rod is solved
 as a static beam in that centrifugal field with scipy's collocation BVP solver

@@ -147,7 +147,7 @@ def test_eq26b_pole_at_first_cantilever_root_1_over_beta1_4():
     """Z9 changes sign through a pole at eps = 1/beta1^4 = 0.0808907 (0.080891; scan: 0.0807)."""
     assert cantilever_eigenvalues(0.0, 1)[0] == pytest.approx(cf.BETA1, rel=1e-13)
     assert 1 + np.cos(cf.BETA1) * np.cosh(cf.BETA1) == pytest.approx(0.0, abs=1e-14)
-    assert cf.INV_BETA1_4 == pytest.approx(0.080891, abs=5e-7)  # physics.md's 6-decimal value
+    assert cf.INV_BETA1_4 == pytest.approx(0.080891, abs=5e-7)  # the exact constant to 6 decimals
     # the printed 0.0807 is not the pole: Z9 is finite and negative there (supercritical side)
     assert abs(cf.KULLA_PRINTED_0807 / cf.INV_BETA1_4 - 1) > 2e-3
     above = cf.kulla_axial_z(cf.INV_BETA1_4 * (1 + 1e-7), 0.0)[0]
@@ -474,7 +474,7 @@ def test_model2_eq32_equals_eq34():
 
 
 def test_model2_supercritical_rods_unstable_although_eq34_is_positive():
-    """Beyond W = omega_1 Z9 < 0 and eq. 34 says stable; the rods are supercritical (physics.md)."""
+    """Beyond W = omega_1 Z9 < 0 and eq. 34 says stable; the rods are supercritical (impedance/DERIVATION.md, "Reference results and checks")."""
     x, rho, A = 1.02, 0.0, 40.0
     system = model2_system(1.5 * A, x, rho, A)
     R2 = 2 * 0.5 * 2.0 ** 3 / 3 / A

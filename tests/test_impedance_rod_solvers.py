@@ -10,7 +10,7 @@ from spinstab.impedance import ultraspherical as us
 from spinstab.impedance.axial import cantilever_eigenvalues, cantilever_response
 from spinstab.impedance.radial import RadialRodSolver, _operators
 
-from spinstab.literature import ROTATING_CANTILEVER_TABLE  # physics.md: Hodges & Rutkowski 1981
+from spinstab.literature import ROTATING_CANTILEVER_TABLE  # Hodges & Rutkowski 1981
 
 
 @pytest.mark.parametrize("speed", sorted(ROTATING_CANTILEVER_TABLE))
@@ -28,7 +28,7 @@ def test_hodges_rutkowski_rotating_cantilever_table(speed):
 
 @pytest.mark.parametrize("rho,beta", [(0.0, 0.0), (0.4, 0.0), (0.3, 0.7)])
 def test_inplane_frequency_squared_is_flap_minus_spin_squared(rho, beta):
-    # physics.md: exact for an inextensible beam with equal stiffness in both planes
+    # exact for an inextensible beam with equal stiffness in both planes
     solver = RadialRodSolver(0.05, rho, beta)
     flap = solver.decoupled("meridian", 3)
     lag = solver.decoupled("equatorial", 3)

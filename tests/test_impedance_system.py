@@ -42,14 +42,14 @@ def continued_and_from_scratch(system, speeds, max_frequency=None):
 @pytest.mark.parametrize("system", [unsymmetric_craft(), unsymmetric_craft("fixed")]
                          + [load_system(p) for p in EXAMPLE_FILES], ids=lambda s: s.name or s.translation)
 def test_margin_matrix_matches_independent_quasistatic_solution(system):
-    # physics.md: K from the static deflections in the centrifugal field of a tilted spin
+    # impedance/DERIVATION.md, "Reference results and checks": K from the static deflections in the centrifugal field of a tilted spin
     # (scipy solve_bvp, plain vectors; no Chebyshev, eq. 18 or eq. 21). solve_bvp at 1e-10.
     np.testing.assert_allclose(margin_matrix(system), quasistatic_margin_matrix(system),
                                rtol=0, atol=1e-8 * np.abs(margin_matrix(system)).max())
 
 
 def rigid_nutation(system):
-    """physics.md: omega = sqrt((W(I3-I1) + R)(W(I3-I2) + R) / (I1 I2)) (principal composite)."""
+    """Rigid gyrostat: omega = sqrt((W(I3-I1) + R)(W(I3-I2) + R) / (I1 I2)) (principal composite)."""
     J = system.mass_properties.inertia
     W, R = system.spin_rate, system.rotor_momentum
     I1, I2, I3 = J[0, 0], J[1, 1], J[2, 2]
@@ -179,7 +179,7 @@ def test_critical_spin_rate_refined_to_1e10():
 
 
 def test_supercritical_axial_rod_is_unstable_although_K_is_positive():
-    # physics.md: an axial rod spinning above its first bending frequency (tip mass included)
+    # impedance/DERIVATION.md, "Reference results and checks": an axial rod spinning above its first bending frequency (tip mass included)
     # is unstable even where K > 0; Kulla's eq. 28 misses it. The damped roots show it.
     r = dict(length=2.0, mass_per_length=0.2, bending_stiffness=8.0, tip_mass=1.0, damping=0.02)
     rods = (Rod("axial", root=0.4, direction="+3", **r), Rod("axial", root=-0.4, direction="-3", **r))

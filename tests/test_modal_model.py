@@ -24,7 +24,7 @@ def axial_pair(**kw):
 
 
 def rigid_nutation(system):
-    """physics.md's rigid-limit body-frame nutation frequency, principal transverse axes."""
+    """The rigid gyrostat's rigid-limit body-frame nutation frequency, principal transverse axes."""
     J, W, R = system.mass_properties.inertia, system.spin_rate, system.rotor_momentum
     I1, I2 = np.linalg.eigvalsh(J[:2, :2])
     I3 = J[2, 2]

@@ -8,7 +8,7 @@ from spinstab.modal.shapes import (cantilever_betas, cantilever_characteristic, 
                                    modal_integrals, rotating_eigen)
 
 # Hodges & Rutkowski (AIAA J. 1981) / Wright et al. (J. Appl. Mech. 1982), as tabulated in
-# physics.md: uniform cantilever, zero hub radius, frequency / sqrt(EI/(mu l^4)), speed
+# Hodges & Rutkowski 1981: uniform cantilever, zero hub radius, frequency / sqrt(EI/(mu l^4)), speed
 # lambda = W sqrt(mu l^4 / EI); flap 1-3 and in-plane 1.
 from spinstab.literature import ROTATING_CANTILEVER_TABLE as HODGES_RUTKOWSKI  # noqa: E402
 #: The table has six decimals: rounding error 5e-7 in its units.

@@ -1,6 +1,6 @@
 """Rotating cantilever on a hub driven at constant spin vs the literature table.
 
-physics.md's table (Hodges and Rutkowski, AIAA J. 1981; Wright, Smith,
+the table of Hodges and Rutkowski, AIAA J. 1981; Wright, Smith,
 Thresher and Wang, J. Appl. Mech. 1982): uniform clamped-free beam, zero hub
 radius, frequencies in units of sqrt(EI / (mu l^4)) at the speed
 lambda = W sqrt(mu l^4 / EI), flapwise (out of the rotation plane) modes 1-3
@@ -20,7 +20,7 @@ import pytest
 from spinstab import Body, Rod, System
 from spinstab.multibody.simulation import rod_frequencies
 
-#: lambda: (flap 1, flap 2, flap 3, in-plane 1), physics.md
+#: lambda: (flap 1, flap 2, flap 3, in-plane 1), Hodges & Rutkowski 1981
 TABLE = {0: (3.516015, 22.034492, 61.697214, 3.516015), 1: (3.681647, 22.181011, 61.841763, 3.543236),
          2: (4.137320, 22.614922, 62.273184, 3.621797), 4: (5.585001, 24.273349, 63.966760, 3.897723),
          6: (7.360373, 26.809082, 66.683914, 4.263225), 8: (9.256838, 29.995382, 70.292962, 4.657150),
@@ -63,7 +63,7 @@ def test_hodges_rutkowski_table_high_speed_16_elements(lam):
 def test_axial_rod_decoupled_frequencies_are_the_cantilever_ones_shifted_by_the_spin():
     # a rod on the spin axis feels no centrifugal load: in inertial space it
     # vibrates at the non-rotating cantilever frequencies w_n in every plane,
-    # seen from the spinning hub at w_n +/- W (physics.md)
+    # seen from the spinning hub at w_n +/- W (eq. 20)
     W = 1.0
     system = System(spin_rate=W, body=Body(1e9, (1.0, 1.0, 1.0)),
                     rods=(Rod("axial", 1.0, 1.0, 1.0, root=0.0),), translation="fixed")

@@ -1,13 +1,13 @@
 """Rigid limit of the multibody witness: very stiff rods (eps ~ 1e6).
 
-Reference (physics.md, linearised Euler equations of the rigid gyrostat with
+Reference (impedance/DERIVATION.md, "Reference results and checks", linearised Euler equations of the rigid gyrostat with
 the composite inertia tensor J and rotor momentum R): the body-frame nutation
 frequency is ``W sqrt(det K / det J_t)`` with
 ``K = [[I3 - I1 + R/W, -I12], [-I12, I3 - I2 + R/W]]`` and ``J_t`` the
-transverse block of J (for I12 = 0 this is physics.md's
+transverse block of J (for I12 = 0 this is the gyrostat formula
 ``sqrt((W(I3 - I1) + R)(W(I3 - I2) + R) / (I1 I2))``); prograde when K is
 positive definite, retrograde when negative definite. Tolerance 1e-4
-(physics.md); measured errors are 2e-6 to 7e-5, from the 1 % amplitude
+(impedance/DERIVATION.md, "Reference results and checks"); measured errors are 2e-6 to 7e-5, from the 1 % amplitude
 (-1e-5, a nonlinear effect) and the time step.
 """
 
