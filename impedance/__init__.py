@@ -24,8 +24,10 @@ Public API (SI units; see each docstring):
 
 from .limits import LimitResult, critical_values
 from .model import ImpedanceModel, ImpedanceRod, StabilityResult, impedance_matrix, margin_matrix, stability
-from .roots import (CampbellResult, FrequencyResult, NutationMode, Root, campbell, decoupled_frequencies,
-                    natural_frequencies, nutation, track_roots)
+from .poles import decoupled_frequencies
+from .solve import natural_frequencies, nutation
+from .tracking import campbell, track_roots
+from .types import CampbellResult, FrequencyResult, NutationMode, Root
 
 __all__ = [
     "ImpedanceModel", "ImpedanceRod", "impedance_matrix", "margin_matrix", "stability", "StabilityResult",

@@ -25,8 +25,10 @@ from ..errors import NumericalError
 from ..results import Root
 from ..system import RADIAL
 from .axial import damped_axial_poles
-# the root finder's kernels used here (one place to adjust if roots.py is split into modules)
-from .roots import CharacteristicFunction, RootFinder, _axial_bending_frequencies, _plain, _secant
+from .characteristic import CharacteristicFunction
+from .kernels import _plain, _secant
+from .poles import _axial_bending_frequencies
+from .solve import RootFinder
 
 #: relative tolerance below which a root counts as real (it and its mirror conj s are one zero)
 REAL_RTOL = 1e-9

@@ -482,7 +482,7 @@ def test_damping_continuation_of_neighbours_moved_alike_matches_a_fine_homotopy(
     # difference changes by 2e-4), with no damping steps, and equal to a fine continuation
     # (32 steps of the damping scale per root, each solved on its block's determinant)
     from conftest import six_rod_craft
-    import spinstab.impedance.roots as roots
+    import spinstab.impedance.solve as roots
     from spinstab.impedance.roots import CharacteristicFunction, RootFinder, _plain, _secant
     system = set_parameter(six_rod_craft(), "spin_rate", 0.2)
     finder = RootFinder(system, 9.0)
@@ -563,7 +563,7 @@ def test_nutation_continuation_through_the_origin_from_the_disk_zeros_matches_th
     # in a disk around the origin, each elastic step converges in 3 evaluations of D (the
     # linear predictor alone took 8-16), and lands on the root the predictor path finds
     from conftest import six_rod_craft
-    import spinstab.impedance.roots as roots
+    import spinstab.impedance.solve as roots
     from spinstab.impedance.roots import RootFinder
     calls = []
     real_call = roots.CharacteristicFunction.__call__

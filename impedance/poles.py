@@ -1,0 +1,61 @@
+"""The poles of det A: the rods' decoupled frequencies (DERIVATION.md, "Structural roots of det A").
+
+Undamped per rod and plane (:func:`decoupled_frequencies`), and the damped
+decoupled roots of axial rods in closed form (eq. 20; radial rods' damped
+poles come from their solver, :meth:`RadialRodSolver.damped_pole`).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..system import RADIAL
+from .axial import cantilever_eigenvalues, damped_axial_poles
+from .model import ImpedanceModel
+
+
+def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None = None) -> list:
+    """The poles of det A: each rod's frequencies when clamped to a hub spinning about a fixed axis.
+
+    Radial rods: rotating-cantilever frequencies in the meridian (flapwise)
+    and equatorial (in-plane) planes. Axial rods: pairs |omega_n - W|,
+    omega_n + W with omega_n the non-rotating bending frequencies (tip mass
+    included). Undamped, rad/s, body frame.
+
+    Returns
+    -------
+    list of dict
+        ``{"rod": i, "plane": "meridian" | "equatorial" | "axial", "frequencies": [...]}``
+    """
+    W = system.spin_rate
+    out = []
+    model = model or ImpedanceModel(system, damping_scale=0.0)
+    for kind, fr, solver, _, _ in model.rods:
+        if kind == RADIAL:
+            for plane in ("meridian", "equatorial"):
+                out.append({"rod": fr.index, "plane": plane,
+                            "frequencies": sorted((W * solver.decoupled(plane, count)).tolist())})
+        else:
+            out.append({"rod": fr.index, "plane": "axial", "frequencies": _axial_decoupled(fr, W, count)})
+    return out
+
+
+def _axial_bending_frequencies(fr, count):
+    """omega_n (rad/s), n = 1..count: the axial rod's non-rotating bending frequencies, tip mass included."""
+    rod = fr.rod
+    return cantilever_eigenvalues(fr.tip_mass_ratio, count) ** 2 * np.sqrt(
+        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+
+
+def _damped_axial_pole(fr, W, damping, near):
+    """The damped decoupled root (rad/s, Im >= 0) of an axial rod nearest ``near`` (closed form)."""
+    cands = np.array([complex(c.real, abs(c.imag)) for w in _axial_bending_frequencies(fr, 3)
+                      for c in damped_axial_poles(w, W, damping)])
+    return cands[np.argmin(np.abs(cands - near))]
+
+
+def _axial_decoupled(fr, W, count):
+    """|omega_n - W|, omega_n + W (rad/s, ascending) of an axial rod, n = 1..count."""
+    wn = _axial_bending_frequencies(fr, count)
+    return sorted(np.concatenate([np.abs(wn - W), wn + W]).tolist())
+

@@ -1,0 +1,133 @@
+"""Result types of the exact model's root finder.
+
+:class:`NutationMode`, :class:`FrequencyResult`, :class:`CampbellResult`;
+:class:`Root` (shared with the modal model) lives in :mod:`spinstab.results`
+and is re-exported here.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from ..results import Root
+
+__all__ = ["Root", "NutationMode", "FrequencyResult", "CampbellResult"]
+
+
+@dataclass
+class NutationMode:
+    """The nutation mode: frequency (rad/s, body frame, >= 0), growth rate (1/s), direction."""
+
+    frequency: float
+    growth_rate: float
+    #: "prograde" (with the spin), "retrograde", "divergent" (real root), or "neutral"
+    #: (zero frequency: a rigid craft with K = 0, e.g. a bare hub with I1 = I2 = I3)
+    direction: str
+    #: another root could carry the name as well (a veering with a rod mode)
+    ambiguous: bool = False
+    #: the roots it is ambiguous with, as [Re s, Im s] (the chosen one first); empty if unambiguous
+    candidates: list = field(default_factory=list)
+    #: False where the nutation lies above the band asked for (it is then not among the roots)
+    in_band: bool = True
+
+    def to_dict(self) -> dict:
+        d = {"frequency": self.frequency, "growth_rate": self.growth_rate, "direction": self.direction,
+             "ambiguous": bool(self.ambiguous)}
+        if not self.in_band:
+            d["in_band"] = False
+        if self.ambiguous:
+            d["candidates"] = [[float(c[0]), float(c[1])] for c in self.candidates]
+        return d
+
+
+@dataclass
+class FrequencyResult:
+    """Natural frequencies in a band, the nutation mode and the decoupled rod frequencies."""
+
+    roots: list
+    nutation: NutationMode
+    decoupled: list
+    max_frequency: float
+    method: str = "impedance"
+    #: growing roots that are not the nutation (rod modes of supercritical axial rods):
+    #: dicts {"s": [Re, Im], "rods": [rod indices]}
+    growing_rod_modes: list = field(default_factory=list)
+    certificate: dict | None = None  # completeness certificate (certify.py), set by a full solve
+
+    def to_dict(self) -> dict:
+        d = {"method": self.method, "roots": [r.to_dict() for r in self.roots],
+             "nutation": self.nutation.to_dict(), "decoupled": self.decoupled,
+             "max_frequency": self.max_frequency}
+        if self.growing_rod_modes:
+            d["growing_rod_modes"] = self.growing_rod_modes
+        if self.certificate is not None:
+            d["certificate"] = self.certificate
+        return d
+
+
+@dataclass
+class CampbellResult:
+    """Natural frequencies versus spin rate.
+
+    Attributes
+    ----------
+    spin_rates : ndarray, shape (n,)
+        rad/s.
+    roots : list of list of Root
+        The roots at each spin rate (Im >= 0, ascending).
+    nutation : list of NutationMode
+    full_solves : int
+        Spin rates solved from scratch (the others were continued).
+    gaps : list of dict
+        Spin rates that could not be solved (neither continued nor from
+        scratch), ``{"value": rad/s, "reason": str}``; they are not in
+        ``spin_rates``.
+    """
+
+    spin_rates: np.ndarray
+    roots: list
+    nutation: list
+    full_solves: int = 0
+    method: str = "impedance"
+    gaps: list = field(default_factory=list)
+    certificates: list | None = None  # per full solve: {"spin_rate", **certificate} (certify.py)
+
+    def to_dict(self) -> dict:
+        out = {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
+               "roots": [[r.to_dict() for r in rs] for rs in self.roots],
+               "nutation": [n.to_dict() for n in self.nutation], "full_solves": self.full_solves,
+               "gaps": list(self.gaps)}
+        if self.certificates is not None:
+            out["certificates"] = self.certificates
+        return out
+
+    def plot(self, ax=None, critical=()):
+        """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
+
+        ``critical``: spin rates of stability limits (rad/s) to mark.
+        """
+        import matplotlib.pyplot as plt
+        from matplotlib.colors import TwoSlopeNorm
+
+        if ax is None:
+            fig, ax = plt.subplots(figsize=(7, 5))
+        else:
+            fig = ax.figure
+        w = np.concatenate([[sr] * len(rs) for sr, rs in zip(self.spin_rates, self.roots)])
+        f = np.concatenate([[r.frequency for r in rs] for rs in self.roots])
+        g = np.concatenate([[r.growth_rate for r in rs] for rs in self.roots])
+        lim = max(np.abs(g).max(), 1e-300)
+        sc = ax.scatter(w, f, c=g, cmap="coolwarm", norm=TwoSlopeNorm(0.0, -lim, lim), s=8)
+        nut = np.array([n.frequency for n in self.nutation])
+        ax.plot(self.spin_rates, nut, "k-", lw=0.8, label="nutation")
+        for i, wc in enumerate(critical):
+            ax.axvline(wc, color="k", ls="--", lw=0.8, label="stability limit" if i == 0 else None)
+        fig.colorbar(sc, ax=ax, label="growth rate [1/s]")
+        ax.set_xlabel("spin rate W [rad/s]")
+        ax.set_ylabel("body-frame frequency [rad/s]")
+        ax.set_title("Campbell diagram (exact impedance model)")
+        ax.legend(loc="upper left")
+        return fig
+
