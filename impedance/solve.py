@@ -726,7 +726,51 @@ def nutation(system) -> NutationMode:
         return _nutation(system)
 
 
+def _nutation_beyond_limit(system) -> NutationMode | None:
+    """The nutation of a craft beyond its limit with damping on every rod, without the homotopy.
+
+    DERIVATION.md, "The nutation mode on both sides of the limit", energy: with
+    damping on every rod, every rod subcritical and K not positive definite,
+    exactly one mode grows (a conjugate pair or a real root) and the
+    identification rule names it (the growing candidates, nearest the
+    quasi-static estimate: here the only one). So a root found from the
+    quasi-static estimate by secant iterations on the damped determinant of the
+    nutation's block is the nutation when it grows and its mode has a clear
+    transverse hub share (>= 0.1, twice the rule's candidate threshold; near
+    the threshold the full rule decides). None where any of this does not hold
+    (the caller then continues from the rigid body or solves in full).
+    """
+    W = system.spin_rate
+    if not system.rods or not all(r.damping > 0 for r in system.rods):
+        return None
+    undamped = ImpedanceModel(system, damping_scale=0.0)
+    st = stability(system, model=undamped)
+    if st.margin > 0.0 or st.supercritical_rods:
+        return None
+    est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, W)
+    if not np.isfinite(est) or abs(est) <= 1e-9 * W:
+        return None
+    damped = ImpedanceModel(system)
+    block = next(b for b in decoupled_blocks(undamped) if 0 in b)
+    D = CharacteristicFunction(damped, block=block)
+    x, ok = _secant(_plain(D), est, est * (1 + 1e-6) + 1e-9j * W)
+    if not ok or not np.isfinite(x) or not x.real > 1e-10 * W:
+        return None
+    x = complex(x.real, abs(x.imag))
+    v, share = hub_null_vector(x, damped)
+    if share < 2 * _nut.MIN_SHARE:
+        return None
+    if abs(x.imag) <= 1e-9 * abs(x):
+        direction = "divergent"
+    else:
+        direction = "prograde" if (v[0] * np.conj(v[1])).imag > 0 else "retrograde"
+    return NutationMode(frequency=float(x.imag), growth_rate=float(x.real), direction=direction)
+
+
 def _nutation(system) -> NutationMode:
+    fast = _nutation_beyond_limit(system)
+    if fast is not None:
+        return fast
     finder = RootFinder(system)
     if not system.rods:
         return finder.solve().nutation

@@ -586,6 +586,31 @@ def _track(system, path, values, max_frequency, check_every):
         return {"s": found["s"][idx], "undamped": np.asarray(found["undamped"])[idx], "nutation": -1,
                 "blocks": [found["blocks"][j] for j in idx]}
 
+    def grown_backwards(finder, i, last, grown):
+        """Roots ``grown`` of the full solve at i continued back to the value after ``last``
+        while that adds roots the earlier values lack (leniently: a root that cannot be
+        continued, such as the nutation pair meeting on the real axis at a stability limit,
+        is dropped from this search)."""
+        back = _Tracker(finder, values[i], found=subset(out[i], grown))
+        for j in range(i - 1, last, -1):
+            r = back.step(systems[j], values[j], lenient=True)
+            if r is None:
+                return
+            out[j], added = union(out[j], state(back, r))
+            if not added:
+                return
+
+    def new_backwards(finder, i, last, fresh, new):
+        """Roots ``new`` of the checkpoint at i continued back to the previous full solve
+        ``last``; where a step fails, the rest of that stretch is solved from scratch."""
+        back = _Tracker(finder, values[i], found=subset(fresh, new))
+        for j in range(i - 1, last, -1):
+            r = advance(back, values[j + 1], j, values[j]) if j not in solved else None
+            if r is None:
+                rescan(last + 1, j + 1)
+                return
+            out[j], _ = union(out[j], state(back, r))
+
     tracker, last = None, -1
     for i in range(len(values)):
         if tracker is None:
@@ -619,16 +644,7 @@ def _track(system, path, values, max_frequency, check_every):
             held = Counter(tracker.blocks[w] for w in tracker.which)
             grown = [j for j, b in enumerate(out[i]["blocks"]) if Counter(out[i]["blocks"])[b] > held[b]]
             if grown:
-                # (leniently: a root that cannot be continued, such as the nutation pair
-                # meeting on the real axis at a stability limit, is dropped from this search)
-                back = _Tracker(finder, values[i], found=subset(out[i], grown))
-                for j in range(i - 1, last, -1):
-                    r = back.step(systems[j], values[j], lenient=True)
-                    if r is None:
-                        break
-                    out[j], added = union(out[j], state(back, r))
-                    if not added:
-                        break
+                grown_backwards(finder, i, last, grown)
             tracker, last = _Tracker(finder, values[i]), i
             continue
         # a full solve: the union of the fresh roots and the continued ones (the scan can
@@ -653,13 +669,7 @@ def _track(system, path, values, max_frequency, check_every):
         # scan missed them): continued backwards to the previous full solve
         _, new = union(state(tracker, res), fresh) if res is not None else (None, list(range(len(fresh["s"]))))
         if new:
-            back = _Tracker(finder, values[i], found=subset(fresh, new))
-            for j in range(i - 1, last, -1):
-                r = advance(back, values[j + 1], j, values[j]) if j not in solved else None
-                if r is None:
-                    rescan(last + 1, j + 1)  # the rest of the stretch from scratch
-                    break
-                out[j], _ = union(out[j], state(back, r))
+            new_backwards(finder, i, last, fresh, new)
         previous, tracker, last = tracker, _Tracker(finder, values[i], found=merged), i
         if res is not None:
             tracker.adopt(previous)
