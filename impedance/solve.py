@@ -750,6 +750,7 @@ def _nutation_beyond_limit(system) -> NutationMode | None:
     est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, W)
     if not np.isfinite(est) or abs(est) <= 1e-9 * W:
         return None
+    est = complex(abs(est.real), abs(est.imag))  # (a real pair: the growing one, as the rule compares)
     damped = ImpedanceModel(system)
     block = next(b for b in decoupled_blocks(undamped) if 0 in b)
     D = CharacteristicFunction(damped, block=block)
@@ -761,7 +762,7 @@ def _nutation_beyond_limit(system) -> NutationMode | None:
     if share < 2 * _nut.MIN_SHARE:
         return None
     if abs(x.imag) <= 1e-9 * abs(x):
-        direction = "divergent"
+        direction, x = "divergent", complex(x.real, 0.0)  # a real root (the full solve's is exactly real)
     else:
         direction = "prograde" if (v[0] * np.conj(v[1])).imag > 0 else "retrograde"
     return NutationMode(frequency=float(x.imag), growth_rate=float(x.real), direction=direction)

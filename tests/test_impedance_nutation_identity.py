@@ -199,6 +199,12 @@ def test_nutation_identity_and_roots_against_converged_modal_battery(params):
 
 # -- the nutation root alone (spinstab.impedance.nutation) ----------------------------------------
 
+def _six_rod():
+    from conftest import six_rod_craft
+
+    return six_rod_craft()
+
+
 def _examples():
     from conftest import EXAMPLES
     from spinstab import load_system
@@ -208,7 +214,15 @@ def _examples():
 
 @pytest.mark.parametrize("name, system", _examples() + [
     ("scispin_damped_2", scispin(2.0, damping=0.05)), ("scispin_1", scispin(1.0)),
-    ("scispin_2", scispin(2.0)), ("supercritical", supercritical_craft())])
+    ("scispin_2", scispin(2.0)), ("supercritical", supercritical_craft())] + [
+    # beyond the limit with damping on every rod (nutation() takes the one growing mode from the
+    # quasi-static estimate): the six-rod benchmark craft, a divergent unsymmetric craft, prolate
+    # battery crafts from eps 1e-1 to 1e-5 with tip masses, an axial rod or a rotor
+    ("six_rod", _six_rod()),
+    ("divergent_damped", battery_craft(1e-1, False, False, False, True, False, azimuths=(0.0, 180.0)))] + [
+    (f"prolate_damped_{eps:g}_{tip}_{axial}_{rotor}", battery_craft(eps, tip, axial, rotor, True, False))
+    for eps, tip, axial, rotor in [(1e-4, True, True, False), (1e-3, False, True, False),
+                                   (1e-5, True, False, True), (1e-2, False, False, True)]])
 def test_nutation_alone_is_the_full_solves_nutation_to_1e12(name, system):
     from spinstab.impedance import nutation
 
