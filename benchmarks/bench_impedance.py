@@ -5,7 +5,7 @@ Run:  OMP_NUM_THREADS=1 python benchmarks/bench_impedance.py [--repeat 7]
 Prints the median (and min) of repeated runs of: a margin evaluation (<= 5 ms), the nutation
 root alone (<= 5 ms; and its time against the N = 8 modal model's on every bundled example,
 ratio >= 5), SciSpin-1's 100-speed Campbell sweep over 0.3-2 rad/s (<= 2 s),
-the critical spin rate to 1e-10 (<= 50 ms), the roots in the default band (7) and the
+the critical spin rate to 1e-10 (<= 30 ms), the certified roots in the default band (<= 150 ms) and the
 three lowest (band to 5% above the third; <= 50 ms), a 100-speed Campbell sweep (<= 1 s; continued, and
 for reference every speed from scratch), and rotating-cantilever frequencies to 1e-9
 beside pybmodes (optional; >= 10x faster than pybmodes at its default accuracy) when it
@@ -85,10 +85,11 @@ def main():
     rows.append(("margin evaluation (reused model)", med, mn, 5e-3))
 
     med, mn, lim = timeit(lambda: critical_values(system, "spin_rate", 0.2, 6.0), max(3, args.repeat // 2))
-    rows.append(("critical spin rate to 1e-10", med, mn, 50e-3))
+    rows.append(("critical spin rate to 1e-10", med, mn, 30e-3))
 
     med, mn, fr = timeit(lambda: natural_frequencies(system, max_frequency=None), max(3, args.repeat // 2))
-    rows.append((f"roots in the default band ({len(fr.roots)} roots)", med, mn, 50e-3))
+    rows.append((f"certified roots in the default band ({len(fr.roots)} roots, "
+                 f"{fr.certificate['zeros_counted']} counted)", med, mn, 150e-3))
     # the issue's "three lowest roots": the band up to 5% above the third
     band3 = 1.05 * sorted(r.frequency for r in fr.roots)[2]
     med, mn, fr3 = timeit(lambda: natural_frequencies(system, max_frequency=band3), max(3, args.repeat // 2))
