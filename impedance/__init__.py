@@ -20,6 +20,13 @@ Public API (SI units; see each docstring):
 - :func:`track_roots` (system, path, values) -> roots along any parameter path
 - :func:`nutation` (system) -> :class:`NutationMode`: the nutation root alone
 - :class:`ImpedanceModel`: the same, reusing the rod solvers
+
+Modules: ``model`` (A(s), K, verdict), ``radial`` / ``axial`` / ``ultraspherical`` (rod
+impedances), ``poles`` (decoupled frequencies), ``characteristic`` (D(s), blocks, hub null
+vectors), ``kernels`` (secant, Illinois, disk zeros, Lagrange weights), ``solve`` (one solve
+and the nutation alone), ``certify`` (the root count), ``tracking`` (sweeps), ``types``
+(result types), ``limits``, ``closed_forms``, ``figures``, ``cli``; ``roots`` re-exports the
+root finder's names for existing imports.
 """
 
 from .limits import LimitResult, critical_values

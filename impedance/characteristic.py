@@ -15,6 +15,8 @@ from .model import ImpedanceModel
 class CharacteristicFunction:
     """D(s) = det A_act(s) / (s^2 (s^2 + W^2)^f), vectorised over s.
 
+    DERIVATION.md, "Structural roots of det A".
+
     With ``block`` (indices into the six dofs, a block of A that decouples
     from the rest, see :func:`decoupled_blocks`) the determinant of that block
     only, with the structural factors that belong to it: 1/s for each of
@@ -80,6 +82,8 @@ class _BlockDeterminants:
 
 def decoupled_blocks(model: ImpedanceModel) -> list:
     """Blocks of the active dofs that A(s) never couples (Kulla's decoupling statements).
+
+    DERIVATION.md, "Root finding (solve.py, tracking.py)": blocks.
 
     Connected components of the pattern of A at a generic complex s (entries
     below 1e-12 of the largest count as zero): e.g. (Omega3~, c3) for two

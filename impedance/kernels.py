@@ -34,6 +34,8 @@ def _band_grid(poles, wmax, n=600):
 def _secant(f, s0, s1, tol=1e-14, maxit=60, slope=None, slopes=None, bound=None):
     """Complex secant iterations from (s0, s1), vectorised: arrays of starts solve together.
 
+    DERIVATION.md, "Root finding (solve.py, tracking.py)": damping, along a parameter.
+
     ``f(s, idx)`` evaluates the function of the starts ``idx`` (indices into
     the arrays) at the points s. Returns (s, converged) (arrays, or scalars
     for scalar input). A secant step approximates Newton's step on log f,
@@ -122,6 +124,8 @@ def _clusters(crossing, touching, rtol=1e-7):
 def _illinois(g, a, b, fa, fb, xtol=1e-15, maxit=200):
     """Vectorised Illinois (modified regula falsi) refinement of brackets [a, b] of real g.
 
+    DERIVATION.md, "Root finding (solve.py, tracking.py)": undamped scan.
+
     ``g(x, idx)`` evaluates the functions of the brackets ``idx`` at x.
     """
     a, b, fa, fb = (np.array(v, dtype=float) for v in (a, b, fa, fb))
@@ -166,6 +170,8 @@ def _derivative_sign_cells(f, fp):
 def _origin_pair(D, rho, m=16):
     """The nutation of the pair of zeros of D in the disk |s| < rho (None if not exactly two).
 
+    DERIVATION.md, "Root finding (solve.py, tracking.py)": nutation, along a parameter.
+
     D (vectorised in s) must be analytic in a disk a little larger than rho
     (no pole): its Taylor coefficients are an FFT of ``m`` values on the
     circle (aliasing ~ (rho / R)^m for the nearest singularity R), and the
@@ -188,7 +194,10 @@ def _origin_pair(D, rho, m=16):
 
 
 def _lagrange(xs, x):
-    """Lagrange weights of the values at xs for the interpolating polynomial at x."""
+    """Lagrange weights of the values at xs for the interpolating polynomial at x.
+
+    DERIVATION.md, "Root finding (solve.py, tracking.py)": along a parameter (extrapolation).
+    """
     out = []
     for i, xi in enumerate(xs):
         w = 1.0

@@ -17,6 +17,8 @@ from .model import ImpedanceModel
 def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None = None) -> list:
     """The poles of det A: each rod's frequencies when clamped to a hub spinning about a fixed axis.
 
+    DERIVATION.md, "Structural roots of det A".
+
     Radial rods: rotating-cantilever frequencies in the meridian (flapwise)
     and equatorial (in-plane) planes. Axial rods: pairs |omega_n - W|,
     omega_n + W with omega_n the non-rotating bending frequencies (tip mass
