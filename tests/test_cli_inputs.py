@@ -157,8 +157,10 @@ def test_broken_pipe_ends_quietly(write_toml, tmp_path):
     """`spinstab check ... | head -1`: the reader goes away; no traceback, exit 141."""
     path = str(write_toml(CRAFT))
     env = {**os.environ, "OMP_NUM_THREADS": "1"}
+    # run outside the checkout: from the repository root `python -m spinstab` would import the
+    # source tree, where the model folders are not yet spinstab.* (a non-editable install, as in CI)
     proc = subprocess.Popen([sys.executable, "-m", "spinstab", "check", *([path] * 3000)],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env)
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, env=env, cwd=tmp_path)
     proc.stdout.readline()
     proc.stdout.close()
     err = proc.stderr.read().decode()
