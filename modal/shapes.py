@@ -43,9 +43,9 @@ from functools import lru_cache
 
 import numpy as np
 import scipy.linalg
-import scipy.optimize
 from numpy.polynomial import legendre as npleg
 
+from ..derived import cantilever_eigenvalues
 from ..errors import ConfigError, NumericalError
 from ..system import _choice
 
@@ -75,12 +75,19 @@ def cantilever_characteristic(beta, alpha: float = 0.0):
     return 1.0 / np.cosh(b) + np.cos(b) + alpha * b * (np.cos(b) * np.tanh(b) - np.sin(b))
 
 
-@lru_cache(maxsize=256)
 def cantilever_betas(n: int, alpha: float = 0.0) -> np.ndarray:
     """First n roots ``beta_n`` of :func:`cantilever_characteristic`.
 
-    Bracketed by a sign scan (step 0.005) and refined with Brent's method
-    to ~1e-15 relative.
+    The modal model's spelling (count first) of the core's
+    :func:`spinstab.derived.cantilever_eigenvalues` (tip-mass ratio first),
+    which computes them: one definition for every model.
+
+    Parameters
+    ----------
+    n : int
+        Number of roots, >= 1.
+    alpha : float
+        Tip-mass ratio m / (mu l), >= 0.
 
     Returns
     -------
@@ -88,24 +95,7 @@ def cantilever_betas(n: int, alpha: float = 0.0) -> np.ndarray:
     """
     if n < 1:
         raise ConfigError("modes", f"must be >= 1, got {n}")
-    out = []
-    step = 0.005
-    a = 1e-6
-    fa = cantilever_characteristic(a, alpha)
-    upper = (n + 2) * np.pi
-    while len(out) < n:
-        grid = np.arange(a, upper, step)
-        f = cantilever_characteristic(grid, alpha)
-        f[0] = fa
-        idx = np.nonzero(np.sign(f[:-1]) * np.sign(f[1:]) < 0)[0]
-        for i in idx:
-            out.append(scipy.optimize.brentq(cantilever_characteristic, grid[i], grid[i + 1],
-                                             args=(alpha,), xtol=1e-15, rtol=1e-15, maxiter=200))
-            if len(out) == n:
-                break
-        a, fa = grid[-1], f[-1]
-        upper += (n + 2) * np.pi
-    return np.array(out[:n])
+    return cantilever_eigenvalues(alpha, n)
 
 
 def cantilever_shapes(betas, x, alpha: float = 0.0):
@@ -290,7 +280,7 @@ def modal_integrals(n: int, basis: str, alpha: float, rho: float, lam2: float,
     if n < 1:
         raise ConfigError("modes", f"must be >= 1, got {n}")
     if basis == "cantilever" or not tension or lam2 == 0.0:
-        betas = cantilever_betas(n, alpha)
+        betas = cantilever_eigenvalues(alpha, n)
         nq = max(96, int(2.5 * betas[-1]) + 48)
         x, w = _gauss(nq)
         ph = cantilever_shapes(betas, x, alpha)

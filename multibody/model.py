@@ -21,6 +21,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from ..derived import cantilever_eigenvalues
 from ..errors import ConfigError
 from ..system import RADIAL, System
 
@@ -208,9 +209,8 @@ class MultibodyModel:
         self.mbs.Assemble()
 
 
-#: Roots of cos(b) cosh(b) = -1 (clamped-free beam).
-CANTILEVER_ROOTS = (1.8751040687119611, 4.6940911329741746, 7.8547574382376126, 10.995540734875467,
-                    14.137168391046470, 17.278759532088237)
+#: Most clamped-free shapes summed by :func:`cantilever_modes_sum`.
+MAX_SUMMED_MODES = 6
 
 
 def cantilever_modes_sum(xi, n: int):
@@ -220,9 +220,10 @@ def cantilever_modes_sum(xi, n: int):
     ``s_k = (cosh b + cos b) / (sinh b + sin b)``, divided by ``phi_k(1)``;
     returns the mean of the n shapes and of their derivatives.
     """
-    n = max(1, min(int(n), len(CANTILEVER_ROOTS)))
+    n = max(1, min(int(n), MAX_SUMMED_MODES))
     val = der = 0.0
-    for b in CANTILEVER_ROOTS[:n]:
+    # roots of 1 + cos b cosh b = 0 (clamped-free, no tip mass), from the core
+    for b in cantilever_eigenvalues(0.0, n).tolist():
         sk = (math.cosh(b) + math.cos(b)) / (math.sinh(b) + math.sin(b))
 
         def phi(z):

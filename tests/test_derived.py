@@ -72,6 +72,29 @@ def test_cantilever_eigenvalues_without_tip_mass_are_the_classical_roots():
                                atol=5e-11)
 
 
+def test_cantilever_eigenvalues_match_the_published_clamped_free_roots():
+    """beta_1 = 1.8751040687, beta_2 = 4.6940911330 (10 decimals as published)."""
+    b = cantilever_eigenvalues(0.0, 2)
+    assert abs(b[0] - 1.8751040687) < 5e-11 and abs(b[1] - 4.6940911330) < 5e-11
+
+
+@pytest.mark.parametrize("beta", [0.0, 0.1, 1.0, 2.5, 100.0])
+def test_cantilever_eigenvalues_solve_the_characteristic_equation_with_tip_mass(beta):
+    """1 + cos L cosh L + beta L (cos L sinh L - sin L cosh L) = 0, one root per bracket.
+
+    The residual divided by cosh L is at round-off (its derivative there is
+    O(1 + beta L), the root exact to a few ulp), and none is skipped: the
+    n-th root lies in ((n - 1) pi, n pi) for every beta >= 0 (n >= 2), between
+    the clamped-free and the clamped-pinned (beta -> infinity) roots.
+    """
+    L = cantilever_eigenvalues(beta, 8)
+    resid = (1.0 / np.cosh(L) + np.cos(L) + beta * L * (np.cos(L) * np.tanh(L) - np.sin(L)))
+    assert np.all(np.abs(resid) < 1e-13 * (1.0 + beta * L))
+    n = np.arange(2, 9)
+    assert np.all(L[1:] > (n - 1) * np.pi) and np.all(L[1:] < n * np.pi)
+    assert np.all(np.diff(L) > 0)
+
+
 def test_axial_rod_is_critical_when_spinning_at_its_first_bending_frequency():
     """eps lambda_1^4 - 1 = (omega_1 / W)^2 - 1 vanishes at W = omega_1."""
     base = system_from_dict(copy.deepcopy(CRAFT))
