@@ -10,7 +10,7 @@ axial rod``. Along a parameter path it can change where
   not a root of the margin).
 
 Both functions are scanned on a grid, sign changes are bracketed and refined
-with Brent's method to ``rtol`` (relative in the parameter), reusing the
+with Brent's method to ``rtol`` (the core's :mod:`spinstab.limits`) (relative in the parameter), reusing the
 scan's values; a margin sign change that refines onto a pole (|margin| growing
 instead of vanishing) is not a root. The poles at ``eps lambda_1^4 = 1`` are
 the refined zeros of the second function: across a scan interval holding one
@@ -28,11 +28,15 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
-import scipy.optimize
 
 from ..errors import ConfigError, NumericalError
+from ..limits import changes_and_intervals, refine_root, scan_grid
 from ..paths import get_parameter, set_parameter
 from .model import ImpedanceModel, axial_subcriticality, stability
+
+
+#: Geometric scan when hi / lo > 10 (spinstab.limits.scan_grid's rule is ">=").
+_GEOMETRIC_ABOVE = float(np.nextafter(10.0, np.inf))
 
 
 @dataclass
@@ -135,11 +139,7 @@ def critical_values(system, path: str, lo: float, hi: float, points: int = 41,
 
     margin_at, supercritical_at = cached(margin), cached(_supercritical_function)
 
-    if lo > 0 and hi / lo > 10:
-        grid = np.geomspace(lo, hi, points)
-    else:
-        grid = np.linspace(lo, hi, points)
-    grid = grid.tolist()
+    grid = scan_grid(lo, hi, points, _GEOMETRIC_ABOVE)
     for x in grid:  # a range that makes the system invalid fails before any margin is computed
         at(x)
     c_vals = np.array([supercritical_at(x) for x in grid])
@@ -149,7 +149,7 @@ def critical_values(system, path: str, lo: float, hi: float, points: int = 41,
         raise NumericalError(f"margin not finite on the scan of {path} (values {m_vals})")
 
     def refine(fun, a, b):
-        return scipy.optimize.brentq(fun, a, b, xtol=rtol * abs(b) + 1e-300, rtol=max(rtol, 4e-16), maxiter=200)
+        return refine_root(fun, a, b, rtol)
 
     def margin_root(a, b, fa, fb):
         """The root of the margin in [a, b] (fa fb < 0), None for a pole of K."""
@@ -224,12 +224,6 @@ def critical_values(system, path: str, lo: float, hi: float, points: int = 41,
 
     edges = [lo] + candidates + [hi]
     states = [state(a, b) if b > a else None for a, b in zip(edges[:-1], edges[1:])]
-    critical = [c for c, s0, s1 in zip(candidates, states[:-1], states[1:]) if s0 != s1]
-    intervals = []
-    for (a, b), st in zip(zip(edges[:-1], edges[1:]), states):
-        if st:
-            if intervals and intervals[-1][1] == a:
-                intervals[-1][1] = b
-            else:
-                intervals.append([a, b])
+    changed, intervals = changes_and_intervals(edges, states)
+    critical = [candidates[j] for j in changed]
     return LimitResult(parameter=path, critical=critical, stable_intervals=intervals, range=(lo, hi))

@@ -978,9 +978,7 @@ class ModalModel:
         """
         W = self.system.spin_rate
         if max_frequency is None:
-            J, R = self.J0, self.system.rotor_momentum
-            K = np.array([[J[2, 2] - J[0, 0], -J[0, 1]], [-J[0, 1], J[2, 2] - J[1, 1]]]) + R / W * np.eye(2)
-            wr = W * np.sqrt(abs(np.linalg.det(K) / np.linalg.det(J[:2, :2])))
+            wr = abs(self.rigid_nutation_root())
             max_frequency = max(3 * W, 2 * wr)
         ev, V = self.nontrivial_poles()
         nut = nutation if nutation is not None else self.nutation(compare_plain=False)

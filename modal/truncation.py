@@ -24,9 +24,9 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-import scipy.optimize
 
 from ..errors import ConfigError, NumericalError
+from ..limits import changes_and_intervals, refine_root, scan_grid
 from ..paths import get_parameter, set_parameter
 from ..system import System
 from .model import MAX_MODES, ModalModel, _check_basis, _check_modes
@@ -132,9 +132,7 @@ class LimitResult:
 
 
 def _grid(lo: float, hi: float, samples: int) -> np.ndarray:
-    if lo > 0 and hi / lo >= 4:
-        return np.geomspace(lo, hi, samples)
-    return np.linspace(lo, hi, samples)
+    return np.array(scan_grid(lo, hi, samples, geometric_ratio=4.0))
 
 
 def _check_range(path, lo, hi, samples):
@@ -178,8 +176,7 @@ def stability_boundaries(margin, rods, lo: float, hi: float, samples: int = DEFA
     roots = []
 
     def brent(fun, a, b):
-        return scipy.optimize.brentq(fun, a, b, xtol=rtol * max(abs(a), abs(b), 1e-300),
-                                     rtol=max(rtol, 4 * np.finfo(float).eps), maxiter=200)
+        return refine_root(fun, a, b, rtol)
 
     def margin_beside(r, side):
         """The margin just beside a pole at r (side = +1 or -1)."""
@@ -212,20 +209,8 @@ def stability_boundaries(margin, rods, lo: float, hi: float, samples: int = DEFA
     pts = [lo] + [r for r, _ in roots] + [hi]
     states = [verdict(0.5 * (pts[j] + pts[j + 1])) if pts[j + 1] > pts[j] else False
               for j in range(len(pts) - 1)]
-    intervals, critical, kinds = [], [], []
-    start = lo if states and states[0] else None
-    for j, (r, kind) in enumerate(roots):
-        if states[j] != states[j + 1]:
-            critical.append(r)
-            kinds.append(kind)
-            if states[j + 1]:
-                start = r
-            else:
-                intervals.append([start, r])
-                start = None
-    if start is not None:
-        intervals.append([start, hi])
-    return critical, kinds, intervals
+    changed, intervals = changes_and_intervals(pts, states)
+    return [roots[j][0] for j in changed], [roots[j][1] for j in changed], intervals
 
 
 def _modal_indicators(system, path, modes, basis):
