@@ -178,6 +178,7 @@ def kulla_eq30(system, params: dict) -> Reference:
 
 def kulla_eq34(system, params: dict) -> Reference:
     """Model 2, eq. 32-34: critical body.inertia[2] (C) or the margin K[0, 0] (eq. 32)."""
+    from ..derived import rod_frequency_scale
     from ..impedance.closed_forms import BETA1, model2_critical_c_over_a, model2_margin
 
     rods = system.rod_frames
@@ -198,7 +199,7 @@ def kulla_eq34(system, params: dict) -> Reference:
     # Ref. 1's notation: A = I1 without the rods' own transverse inertia, R2 = 2 mu l^3 (1/3 + rho + rho^2) / A
     A = J[0, 0] - 2 * mu * l ** 3 * (1 / 3 + rho + rho ** 2)
     R2 = 2 * mu * l ** 3 * (1 / 3 + rho + rho ** 2) / A
-    omega1 = BETA1 ** 2 * np.sqrt(a.bending_stiffness / (mu * l ** 4))
+    omega1 = BETA1 ** 2 * rod_frequency_scale(a)
     x = (system.spin_rate / omega1) ** 2
     c_over_a = float(model2_critical_c_over_a(R2, rho, x))
     # C is the composite I3; the axial rods add nothing to it, so the hub's I3 is C

@@ -37,11 +37,13 @@ from math import factorial
 
 import numpy as np
 
+from ..derived import cantilever_eigenvalues
 from ..errors import ConfigError, NumericalError
 from ..system import AXIAL, RADIAL, System
 
-#: First root of the clamped-free cantilever, 1 + cos(b) cosh(b) = 0.
-BETA1 = 1.8751040687119611
+#: First root of the clamped-free cantilever, 1 + cos(b) cosh(b) = 0 (from the core:
+#: spinstab.derived.cantilever_eigenvalues; 1.8751040687119611).
+BETA1 = float(cantilever_eigenvalues(0.0, 1)[0])
 #: 1 / beta1^4 = 0.0808907...: the exact constant of eq. 33/34.
 INV_BETA1_4 = 1.0 / BETA1 ** 4
 #: The constant as the scan prints it in eq. 33/34 (a misprint: 0.24% below 1/beta1^4).

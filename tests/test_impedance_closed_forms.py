@@ -145,7 +145,7 @@ def test_eq26b_z9_z10_z11_equal_static_cantilever_response():
 
 def test_eq26b_pole_at_first_cantilever_root_1_over_beta1_4():
     """Z9 changes sign through a pole at eps = 1/beta1^4 = 0.0808907 (0.080891; scan: 0.0807)."""
-    assert cantilever_eigenvalues(0.0, 1)[0] == pytest.approx(cf.BETA1, rel=1e-13)
+    assert cf.BETA1 == pytest.approx(1.8751040687, abs=5e-11)  # the published root, 10 decimals
     assert 1 + np.cos(cf.BETA1) * np.cosh(cf.BETA1) == pytest.approx(0.0, abs=1e-14)
     assert cf.INV_BETA1_4 == pytest.approx(0.080891, abs=5e-7)  # the exact constant to 6 decimals
     # the printed 0.0807 is not the pole: Z9 is finite and negative there (supercritical side)
