@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import re
 
+from ..limits import complement_intervals, intersect_intervals
 from ..paths import get_parameter, set_parameter
 
 #: Factor applied to every rod's bending stiffness for the rigid-body margin.
@@ -132,27 +133,6 @@ def modal_labels(result) -> list:
     return out
 
 
-def _complement(intervals, lo, hi):
-    out, start = [], lo
-    for a, b in sorted(intervals):
-        if a > start:
-            out.append([start, a])
-        start = max(start, b)
-    if start < hi:
-        out.append([start, hi])
-    return out
-
-
-def _intersect(a_list, b_list):
-    out = []
-    for a0, a1 in a_list:
-        for b0, b1 in b_list:
-            lo, hi = max(a0, b0), min(a1, b1)
-            if hi > lo:
-                out.append([float(lo), float(hi)])
-    return out
-
-
 def _pct(x, x0):
     return None if x0 == 0 or x is None else 100.0 * (x - x0) / abs(x0)
 
@@ -229,7 +209,7 @@ def case_summary(system, settings: dict, result=None, modal=None) -> dict:
         for c in lim.critical:
             out["critical"].append({"parameter": path, "value": float(c), "headroom": _pct(float(c), x0),
                                     "nominal": float(x0), "unit": parameter_unit(path)})
-        exact_unstable[path] = _complement([list(map(float, i)) for i in lim.stable_intervals], lo, hi)
+        exact_unstable[path] = complement_intervals([list(map(float, i)) for i in lim.stable_intervals], lo, hi)
     for label, n, basis in labels:
         verdict = None
         try:
@@ -247,7 +227,7 @@ def case_summary(system, settings: dict, result=None, modal=None) -> dict:
             except Exception as err:
                 errors.append(f"{label} critical values of {path}: {_err(err)}")
                 continue
-            ints = _intersect([list(map(float, i)) for i in res.stable_intervals], exact_unstable[path])
+            ints = intersect_intervals([list(map(float, i)) for i in res.stable_intervals], exact_unstable[path])
             out["false_stability"].append({
                 "label": label, "parameter": path, "stable": verdict, "intervals": ints,
                 "percent": [[_pct(a, x0), _pct(b, x0)] for a, b in ints], "nominal": float(x0),

@@ -22,7 +22,8 @@ import numpy as np
 
 from ..errors import NumericalError
 from ..system import RADIAL, System
-from .axial import axial_impedance, cantilever_eigenvalues
+from ..derived import cantilever_eigenvalues
+from .axial import axial_impedance
 from .radial import RadialRodSolver, apply_coefficients, radial_coefficients
 
 #: Active degrees of freedom (indices into the six) for free and fixed translation.

@@ -10,7 +10,8 @@ from __future__ import annotations
 import numpy as np
 
 from ..system import RADIAL
-from .axial import cantilever_eigenvalues, damped_axial_poles
+from ..derived import cantilever_eigenvalues, rod_frequency_scale
+from .axial import damped_axial_poles
 from .model import ImpedanceModel
 
 
@@ -44,9 +45,7 @@ def decoupled_frequencies(system, count: int = 3, model: ImpedanceModel | None =
 
 def _axial_bending_frequencies(fr, count):
     """omega_n (rad/s), n = 1..count: the axial rod's non-rotating bending frequencies, tip mass included."""
-    rod = fr.rod
-    return cantilever_eigenvalues(fr.tip_mass_ratio, count) ** 2 * np.sqrt(
-        rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+    return cantilever_eigenvalues(fr.tip_mass_ratio, count) ** 2 * rod_frequency_scale(fr.rod)
 
 
 def _damped_axial_pole(fr, W, damping, near):

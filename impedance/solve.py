@@ -58,6 +58,7 @@ import numpy as np
 
 from .. import nutation as _nut
 from ..errors import ConfigError, NumericalError
+from ..derived import rigid_nutation_root
 from ..results import Root
 from ..system import RADIAL
 from .characteristic import (CharacteristicFunction, _BlockDeterminants, _phase, _Scaled, _transverse_share, hub_null_vector,
@@ -119,16 +120,12 @@ class RootFinder:
             count = max(count + 1, int(np.ceil(count * 1.5)))
 
     def rigid_nutation_frequency(self) -> complex:
-        """Nutation root of the rigid composite (rad/s): s^2 = -det(K0 W^2 ...)/det(J12) form.
+        """Nutation root of the rigid composite with rotors, rad/s (:func:`spinstab.derived.rigid_nutation_root`).
 
         s = j W sqrt(det K_rigid / det J_transverse), K_rigid the margin matrix
-        of the rigid composite with rotors; real s for an indefinite K.
+        of the rigid composite with rotors; the positive real s for an indefinite K.
         """
-        J = self.system.mass_properties.inertia
-        R = self.system.rotor_momentum
-        K = np.array([[J[2, 2] - J[0, 0], -J[0, 1]], [-J[0, 1], J[2, 2] - J[1, 1]]]) + R / self.W * np.eye(2)
-        q = np.linalg.det(K) / np.linalg.det(J[:2, :2])
-        return 1j * self.W * np.sqrt(complex(q))
+        return rigid_nutation_root(self.system)
 
     # -- undamped roots ---------------------------------------------------------------
 

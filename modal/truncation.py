@@ -26,7 +26,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError, NumericalError
-from ..limits import changes_and_intervals, refine_root, scan_grid
+from ..limits import changes_and_intervals, complement_intervals, intersect_intervals, refine_root, scan_grid
 from ..paths import get_parameter, set_parameter
 from ..system import System
 from .model import MAX_MODES, ModalModel, _check_basis, _check_modes
@@ -488,27 +488,6 @@ def convergence(system: System, quantity: str, modes=range(1, 17), bases=BASES,
 
 
 # ----------------------------------------------------------------------------- false stability
-def _intersect(a_list, b_list):
-    out = []
-    for a0, a1 in a_list:
-        for b0, b1 in b_list:
-            lo_, hi_ = max(a0, b0), min(a1, b1)
-            if hi_ > lo_:
-                out.append([lo_, hi_])
-    return out
-
-
-def _complement(intervals, lo, hi):
-    out, start = [], lo
-    for a, b in sorted(intervals):
-        if a > start:
-            out.append([start, a])
-        start = max(start, b)
-    if start < hi:
-        out.append([start, hi])
-    return out
-
-
 @dataclass
 class FalseStabilityResult:
     """Where truncation calls a craft stable that is not.
@@ -619,12 +598,12 @@ def false_stability(system: System, path: str, lo: float, hi: float, modes=(1, 2
     basis = _check_basis(basis)
     modes = parse_modes(modes)
     exact = exact_critical_values(system, path, lo, hi, samples)
-    unstable = _complement(exact.stable_intervals, float(lo), float(hi))
+    unstable = complement_intervals(exact.stable_intervals, float(lo), float(hi))
     modal, intervals, widths = {}, {}, {}
     for n in modes:
         res = critical_values(system, path, lo, hi, n, basis, samples)
         modal[n] = res
-        ints = _intersect(res.stable_intervals, unstable)
+        ints = intersect_intervals(res.stable_intervals, unstable)
         intervals[n] = ints
         widths[n] = max([(b - a) / (abs(a) if a != 0 else abs(b)) for a, b in ints], default=0.0)
     return FalseStabilityResult(path, float(lo), float(hi), basis, modes, exact, modal, intervals,

@@ -165,3 +165,30 @@ def boundary_search(margin, lo: float, hi: float, points: int = 41, rtol: float 
     states = [state(a, b) if b > a else None for a, b in zip(edges[:-1], edges[1:])]
     changed, intervals = changes_and_intervals(edges, states)
     return Boundaries([candidates[j] for j in changed], intervals, (lo, hi))
+
+
+def intersect_intervals(a_list, b_list) -> list:
+    """Intersections of two lists of closed intervals ``[[lo, hi], ...]`` (same units), empty ones dropped.
+
+    E.g. a truncated model's stable intervals with the exact model's unstable
+    ones: its falsely stable intervals.
+    """
+    out = []
+    for a0, a1 in a_list:
+        for b0, b1 in b_list:
+            lo_, hi_ = max(a0, b0), min(a1, b1)
+            if hi_ > lo_:
+                out.append([lo_, hi_])
+    return out
+
+
+def complement_intervals(intervals, lo: float, hi: float) -> list:
+    """The parts of ``[lo, hi]`` outside the intervals ``[[a, b], ...]`` (e.g. unstable from stable ones)."""
+    out, start = [], lo
+    for a, b in sorted(intervals):
+        if a > start:
+            out.append([start, a])
+        start = max(start, b)
+    if start < hi:
+        out.append([start, hi])
+    return out

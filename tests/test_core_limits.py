@@ -74,3 +74,14 @@ def test_boundary_search_names_the_bad_input(kwargs, key):
 def test_boundary_search_reports_a_non_finite_margin():
     with pytest.raises(NumericalError, match="not finite"):
         boundary_search(lambda p: math.nan if p > 0.5 else 1.0, 0.0, 1.0, points=5)
+
+
+def test_interval_complement_and_intersection_by_hand():
+    from spinstab.limits import complement_intervals, intersect_intervals
+    # stable [0.2, 0.5] and [0.7, 0.9] of [0.2, 1.2]: unstable (0.5, 0.7) and (0.9, 1.2]
+    assert complement_intervals([[0.7, 0.9], [0.2, 0.5]], 0.2, 1.2) == [[0.5, 0.7], [0.9, 1.2]]
+    assert complement_intervals([], 1.0, 2.0) == [[1.0, 2.0]]
+    assert complement_intervals([[1.0, 2.0]], 1.0, 2.0) == []
+    # a truncated model stable on [0.2, 1.0]: falsely stable where the exact one is unstable
+    assert intersect_intervals([[0.2, 1.0]], [[0.5, 0.7], [0.9, 1.2]]) == [[0.5, 0.7], [0.9, 1.0]]
+    assert intersect_intervals([[0.2, 0.5]], [[0.5, 0.7]]) == []  # touching only

@@ -151,13 +151,7 @@ def check_craft(system, modes):
         if damped or np.linalg.det(st.margin_matrix) < 0:
             assert (nut.growth_rate > 0) == (not st.stable)
     modal = ModalModel(system, modes=modes, basis="rotating")
-    try:
-        mnut = modal.nutation(compare_plain=False)
-    except NumericalError as err:
-        if "Newton refinement" in str(err):
-            # the modal Newton's stopping test at the round-off floor (fixed on another branch)
-            pytest.xfail(f"modal Newton refinement: {err}")
-        raise
+    mnut = modal.nutation(compare_plain=False)
     assert mnut.direction == nut.direction
     assert mnut.frequency == pytest.approx(nut.frequency, rel=1e-3, abs=1e-6)
     # every exact root below 2 rad/s has a modal root next to it
