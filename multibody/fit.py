@@ -41,6 +41,10 @@ MODE_FLOOR = 1e-4
 #: Largest model order of the matrix pencil.
 MAX_ORDER = 24
 
+#: With an expected nutation exponent, candidate modes have at least this
+#: fraction of the strongest mode's RMS over the record.
+HINT_FLOOR = 1e-2
+
 
 @dataclass
 class Mode:
@@ -79,7 +83,7 @@ class NutationFit:
         Growth rate of the nutation amplitude, 1/s (> 0 growing).
     frequency_uncertainty, growth_rate_uncertainty : float
         Combined standard uncertainties (rad/s, 1/s):
-        ``sqrt(fit**2 + (half-record difference / 2)**2)``.
+        ``sqrt(fit**2 + (half-record difference / 2)**2 + (whole - mean of halves)**2)``.
     frequency_fit_sigma, growth_rate_fit_sigma : float
         Standard errors from the least-squares covariance of the whole record.
     frequency_halves, growth_rate_halves : tuple of 2 floats
@@ -224,7 +228,7 @@ def _rms_of_terms(t, exponents, amps):
 # the fit of one record
 
 
-def _fit_record(t: np.ndarray, z: np.ndarray, dt: float, gain=None, t_start=None):
+def _fit_record(t: np.ndarray, z: np.ndarray, dt: float, gain=None, t_start=None, expected=None):
     """Fit one (decimated) record; returns a dict with the nutation estimate.
 
     Time is measured from the record's midpoint; ``gain`` (the decimation
@@ -233,6 +237,14 @@ def _fit_record(t: np.ndarray, z: np.ndarray, dt: float, gain=None, t_start=None
     exponents; the nutation's (sigma, lambda) are then refined by variable
     projection (amplitudes of every term linear, the other exponents held at
     their pencil values) and their covariance taken from that fit.
+
+    ``expected`` (complex exponent, 1/s, or None): the nutation is the
+    pencil mode nearest to it among those with at least ``HINT_FLOOR`` of the
+    strongest RMS, instead of the strongest mode. Exponents within the
+    tenth of the record's frequency resolution 2 pi / T of the nutation (or
+    of its mirror), in frequency and growth, are the pencil splitting the nutation into
+    near-copies (their amplitudes cancel and their growth rates are
+    meaningless): they are dropped, the nutation term takes their place.
     """
     from scipy.optimize import least_squares
 
@@ -243,8 +255,19 @@ def _fit_record(t: np.ndarray, z: np.ndarray, dt: float, gain=None, t_start=None
     amps, _ = _amplitudes(tc, z, s_all)
     rms = _rms_of_terms(tc, s_all, amps)
     k = int(np.argmax(rms))
+    if expected is not None:
+        cand = np.flatnonzero(rms >= HINT_FLOOR * rms[k])
+        k = int(cand[np.argmin(np.abs(s_all[cand] - complex(expected)))])
     s_nut = s_all[k]
     lam = abs(s_nut.imag)
+    T_rec = float(t[-1] - t[0])
+    # a tenth of the record's frequency resolution 2 pi / T (and of the nutation frequency), rad/s:
+    # two exponents closer than that cannot be told apart by this record
+    res = 0.1 * min(lam, 2 * math.pi / T_rec) if lam > 0 else 0.1 * 2 * math.pi / T_rec
+
+    def near_copy(j):
+        return j != k and any(abs(s_all[j].imag - c.imag) < res and abs(s_all[j].real - c.real) < res
+                              for c in (s_nut, np.conj(s_nut)))
     # partner of an elliptic nutation: the exponent with the mirrored frequency
     partner = None
     if lam > 0:
@@ -253,7 +276,8 @@ def _fit_record(t: np.ndarray, z: np.ndarray, dt: float, gain=None, t_start=None
         j = int(np.argmin(dist))
         if dist[j] < 0.05 * lam and rms[j] > MODE_FLOOR * rms[k]:
             partner = j
-    others = [j for j in range(len(s_all)) if j not in (k, partner) and rms[j] > MODE_FLOOR * rms[k]]
+    others = [j for j in range(len(s_all)) if j not in (k, partner) and rms[j] > MODE_FLOOR * rms[k]
+              and not near_copy(j)]
     s_other = s_all[others]
     elliptic = partner is not None
     sign = 1.0 if s_nut.imag >= 0 else -1.0
@@ -315,7 +339,8 @@ def _fit_record(t: np.ndarray, z: np.ndarray, dt: float, gain=None, t_start=None
     }
 
 
-def fit_nutation(time, rates, *, skip: float = 0.0, significance: float = SIGNIFICANCE) -> NutationFit:
+def fit_nutation(time, rates, *, skip: float = 0.0, significance: float = SIGNIFICANCE,
+                 expected: complex | None = None) -> NutationFit:
     """Fit the nutation frequency and growth rate of a body-frame rate record.
 
     Parameters
@@ -330,6 +355,11 @@ def fit_nutation(time, rates, *, skip: float = 0.0, significance: float = SIGNIF
     significance : float
         A growth rate is significant when its magnitude exceeds this many
         combined standard uncertainties.
+    expected : complex, optional
+        Predicted nutation exponent ``growth + i signed_frequency`` (1/s,
+        rad/s), e.g. the exact model's: the fitted mode nearest to it (with at
+        least 1 % of the strongest RMS) is taken as the nutation, not the
+        strongest one. A divergent nutation is a real exponent (frequency 0).
 
     Returns
     -------
@@ -371,7 +401,7 @@ def fit_nutation(time, rates, *, skip: float = 0.0, significance: float = SIGNIF
         q = max(1, len(zz) // PENCIL_SAMPLES)
         while True:
             td, zd, gain = _decimate(tt, zz, q)
-            res = _fit_record(td, zd, dt * q, gain=gain, t_start=tt[0])
+            res = _fit_record(td, zd, dt * q, gain=gain, t_start=tt[0], expected=expected)
             if q == 1 or abs(res["frequency"]) * dt * q < 2 * math.pi / 10:
                 return res
             q = max(1, q // 2)
@@ -386,9 +416,12 @@ def fit_nutation(time, rates, *, skip: float = 0.0, significance: float = SIGNIF
     sf, sg = full["sigma_frequency"], full["sigma_growth"]
     sf = 0.0 if not math.isfinite(sf) else sf
     sg = 0.0 if not math.isfinite(sg) else sg
-    u_f = math.hypot(sf, 0.5 * df_half)
-    u_g = math.hypot(sg, 0.5 * dg_half)
     g = full["growth_rate"]
+    # the whole record's estimate must agree with its halves': their mean's distance counts too
+    g_halves = 0.5 * (first["growth_rate"] + second["growth_rate"])
+    f_halves = 0.5 * (first["frequency"] + second["frequency"])
+    u_f = math.hypot(math.hypot(sf, 0.5 * df_half), full["frequency"] - f_halves)
+    u_g = math.hypot(math.hypot(sg, 0.5 * dg_half), g - g_halves)
 
     # another mode that grows (e.g. a supercritical axial rod) makes the craft
     # unstable too; only modes away from the nutation frequency (within 10 %

@@ -118,3 +118,48 @@ def test_a_growing_rod_mode_makes_the_verdict_unstable_although_the_nutation_dec
     assert fit.growth_rate == pytest.approx(-2e-3, rel=1e-6)
     assert fit.stable is False and fit.verdict == "growing"
     assert "3 rad/s grows" in fit.message
+
+
+def test_a_slowly_growing_elliptic_nutation_over_few_periods_is_not_split_into_a_decaying_copy():
+    # the dual_spin craft at R = 66.7 N m s (exact: s = 5.4e-7 - 0.0225j 1/s): 900 s is only
+    # 3.2 nutation periods, and a 1e-4 frequency drift made the pencil split the nutation
+    # into two near-copies whose cancelling amplitudes read as decay (-4.9e-5 1/s "decaying")
+    t = np.arange(0.0, 900.0, 0.2218)
+    lam, sigma = -0.022534, 5.4e-7
+    ph = lam * t * (1 + 1e-4 * t / t[-1])
+    z = 0.0025 * np.exp(sigma * t + 1j * ph) + 0.00125 * np.exp(sigma * t - 1j * ph)
+    fit = fit_nutation(t, rates(z))
+    assert fit.verdict == "growing" and fit.stable is False
+    # the instantaneous frequency lam (1 + 2e-4 t / T) averages lam (1 + 1e-4) over the record
+    assert fit.signed_frequency == pytest.approx(lam * (1 + 1e-4), rel=2e-5)
+    assert fit.growth_rate == pytest.approx(sigma, rel=1e-2)
+    # a ten times larger drift: the whole record and its halves disagree, so undecided, not "decaying"
+    ph = lam * t * (1 + 1e-3 * t / t[-1])
+    z = 0.0025 * np.exp(sigma * t + 1j * ph) + 0.00125 * np.exp(sigma * t - 1j * ph)
+    assert fit_nutation(t, rates(z)).verdict in ("growing", "undecided")
+
+
+def test_expected_exponent_picks_the_weaker_growing_nutation_not_the_strongest_decaying_rod_mode():
+    # nonsymmetric_axial_fixed at W = 3.08 rad/s: a decaying rod mode at 1.63 rad/s carries more
+    # RMS over a short record than the growing retrograde elliptic nutation at 0.1716 rad/s
+    s_nut, s_rod = 0.0015 - 0.1716j, -0.017 + 1.63j
+    t = np.arange(0.0, 30.8, 0.0068)
+    z = 0.012 * np.exp(s_nut * t) + 0.0012 * np.exp(np.conj(s_nut) * t) + 0.02 * np.exp(s_rod * t)
+    plain = fit_nutation(t, rates(z))
+    assert plain.frequency == pytest.approx(1.63, rel=1e-6)  # the strongest mode, as documented
+    fit = fit_nutation(t, rates(z), expected=0.0015 - 0.17j)
+    assert fit.signed_frequency == pytest.approx(-0.1716, rel=1e-8)
+    assert fit.growth_rate == pytest.approx(0.0015, rel=1e-6)
+    assert fit.verdict == "growing" and fit.stable is False
+
+
+def test_a_divergent_real_root_is_fitted_as_a_real_exponential():
+    # past a nonsymmetric craft's limit the nutation pair is real: s = +/- 0.067 1/s, frequency 0;
+    # the transverse rate grows along a fixed body direction, next to a damped rod mode
+    t = np.arange(0.0, 40.0, 0.0068)
+    z = (0.01 + 0.004j) * np.exp(0.067 * t) + (0.01 - 0.004j) * np.exp(-0.067 * t) \
+        + 0.001 * np.exp((-0.024 + 1.75j) * t)
+    fit = fit_nutation(t, rates(z), expected=0.067)
+    assert fit.growth_rate == pytest.approx(0.067, rel=1e-6)
+    assert abs(fit.signed_frequency) < 1e-6
+    assert fit.verdict == "growing" and fit.stable is False
