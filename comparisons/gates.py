@@ -89,7 +89,7 @@ def check_methods(system, quantity: str = "nutation", methods=("impedance", "mod
 
 
 def _held(rtol, checked):
-    own = sorted({e.verdict for e in checked if e.verdict not in ("n/a",)})
+    own = sorted({e.verdict for e in checked if e.verdict not in ("n/a", "undecided")})
     if rtol is not None:
         return (f" (held to rtol={rtol:g}: the 'accuracy' column; each method also to its own tolerance, "
                 f"the 'verdict' column)")
@@ -97,7 +97,7 @@ def _held(rtol, checked):
 
 
 def _gate(result, checked, failing, quantity, names, rtol):
-    if not [e for e in checked if e.verdict != "n/a"]:
+    if not [e for e in checked if e.verdict not in ("n/a", "undecided")]:
         raise AssertionError(f"nothing to compare for {quantity} with {', '.join(names)}\n"
                              + result.table(result.select(quantity)))
     if failing:

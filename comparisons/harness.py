@@ -54,7 +54,10 @@ Methods and what they are held to
     value was 3.8e-4 rad/s off the 8-element one there, the 8-element one
     1.7e-4 off the exact model, which step and element terms explain). Its
     stability verdict must equal the exact one on both sides of the limit;
-    an undecided record is "n/a".
+    a record whose growth rate is not significant at 3 sigma is "undecided"
+    (neither pass nor FAIL). The record is sized from the exact root
+    (:func:`multibody_duration`), the point beyond the limit chosen where the
+    exact growth is largest (:func:`beyond_limit`).
 
 Errors are relative: ``|value - reference| / scale`` with ``scale =
 |reference|`` (margins: at least 1e-9 of the largest principal inertia;
@@ -64,7 +67,8 @@ check): "pass" / "FAIL" (literature, uncertainty, equal stability verdicts),
 "converged" / "FAIL" (the modal self-consistency: the error is within its
 own convergence estimate, which says nothing about accuracy), "accurate" /
 "INACCURATE" (a user's value without uncertainty), "reference" (the exact
-model without literature), "n/a" (not computable for that method, e.g.
+model without literature), "undecided" (the exudyn record cannot decide the
+stability: growth rate within 3 sigma of zero), "n/a" (not computable for that method, e.g.
 decoupled frequencies from exudyn, or N < component), "error" (the method
 raised; the note says why).
 
@@ -135,6 +139,7 @@ class Entry:
         (literature, uncertainty, equal stability verdicts), "converged" /
         "FAIL" (modal self-consistency), "accurate" / "INACCURATE" (a user's
         value without an uncertainty: held to the requirement), "reference",
+        "undecided" (an exudyn record whose growth rate is not significant),
         "n/a" or "error".
     note : str
     unit : str
@@ -888,9 +893,97 @@ def multibody_tolerances(freq: float, growth: float, W: float, step: float, fit)
     return tol_f, tol_g, e_f, e_g
 
 
+def multibody_duration(freq: float, growth: float, W: float, periods: float, cap: float) -> float:
+    """Record length of an exudyn run from the exact nutation root, s.
+
+    ``periods`` nutation periods, capped at ``cap``; a divergent root
+    (frequency below 1e-6 W, growing) gets ``DIVERGENT_EFOLDS`` e-foldings of
+    its growth rate instead (its run stops at the amplitude limit; sized from
+    the period floor 1e-3 W it would ask for the whole cap). An oscillating
+    root is not given a number of e-foldings: the fit resolves far less than
+    one (dual_spin at R = 66.7 N m s: 5.43e-7 +/- 1.5e-8 1/s from 900 s,
+    5e-4 e-foldings), and half an e-folding would lengthen six of the
+    catalogue's runs to the 900 s cap. A record too short to decide leaves
+    the verdict "undecided"; the fit's note says how long it would need.
+
+    Parameters
+    ----------
+    freq, growth : float
+        Exact nutation frequency (rad/s, signed) and growth rate (1/s).
+    W : float
+        Spin rate, rad/s.
+    periods, cap : float
+        Nutation periods wanted, maximum duration (s).
+    """
+    if abs(freq) < 1e-6 * W and growth > 0:
+        return min(DIVERGENT_EFOLDS / growth, cap)
+    return min(periods * 2 * math.pi / max(abs(freq), 1e-3 * W), cap)
+
+
 def _decimate(t, y, n=RECORD_SAMPLES):
     k = max(1, len(t) // n)
     return np.asarray(t)[::k], np.asarray(y)[::k]
+
+
+#: Candidate exudyn points beyond a limit c: c (c / x0)^(k / SIDE_CANDIDATES), k = 1 .. SIDE_CANDIDATES.
+SIDE_CANDIDATES = 4
+#: Multibody record of a divergent (real) nutation root: this many e-foldings (the run's
+#: amplitude limit, 0.1 x spin from 0.01, usually ends it after ln 10 = 2.3).
+DIVERGENT_EFOLDS = 4.0
+
+
+def beyond_limit(system, path, c, lo=-math.inf, hi=math.inf):
+    """The exudyn point on the other side of the limit ``c`` from the nominal value x0.
+
+    Candidates: ``x_k = c (c / x0)^(k / SIDE_CANDIDATES)``, k = 1 .. SIDE_CANDIDATES
+    (the last one the mirror point ``c^2 / x0``), within [lo, hi]. Of those whose exact
+    verdict differs from the nominal one, the one with the largest exact nutation
+    |growth rate| (the most e-foldings in a record of given length, so the one a time
+    record decides soonest); None if no candidate qualifies. Past a second limit a craft can
+    be unstable only by a weak energy sink (dual_spin at the mirror point R = 66.7 N m s:
+    growth 5.4e-7 1/s, 5e-4 e-foldings in 900 s) while between the two limits it diverges
+    (R = 90 N m s: a real root, 0.026 1/s).
+
+    Parameters
+    ----------
+    system : System
+    path : str
+        Parameter path of the critical value (units of that parameter).
+    c : float
+        The exact limit, > 0, same units.
+    lo, hi : float
+        Range of the parameter.
+
+    Returns
+    -------
+    float or None
+    """
+    from .methods import ImpedanceMethod
+
+    x0 = get_parameter(system, path)
+    if not (x0 > 0 and c > 0) or abs(x0 - c) <= 1e-12 * c:
+        return None
+    imp = ImpedanceMethod()
+    try:
+        nominal = bool(imp.stability(system).stable)
+    except Exception:
+        nominal = None
+    best, best_g = None, -1.0
+    for k in range(1, SIDE_CANDIDATES + 1):
+        x = c * (c / x0) ** (k / SIDE_CANDIDATES)
+        if not lo <= x <= hi:
+            continue
+        sp = set_parameter(system, path, x)
+        try:
+            stable = bool(imp.stability(sp).stable)
+            g = abs(float(imp.nutation(sp).growth_rate))
+        except Exception:
+            continue
+        if stable != nominal and math.isfinite(g) and g > best_g:
+            best, best_g = x, g
+    if best is None and lo <= c * c / x0 <= hi:
+        best = c * c / x0  # the exact model could not rank the candidates: the mirror point
+    return best
 
 
 def multibody_points(system, crit_cfg, ex, sides):
@@ -898,8 +991,8 @@ def multibody_points(system, crit_cfg, ex, sides):
 
     ``sides``: explicit parameter values along the critical path (the nominal
     system is then simulated only if it is among them); default: the nominal
-    value x0 and, when the exact model has a critical value c, the mirror
-    point c^2 / x0 on the other side of the nearest one.
+    value x0 and, when the exact model has a critical value c, the point
+    :func:`beyond_limit` chooses on the other side of the nearest one.
     """
     pts = []
     if crit_cfg is None:
@@ -918,11 +1011,23 @@ def multibody_points(system, crit_cfg, ex, sides):
     crits = list(ex.get("critical", {}).values())
     if crits and x0 > 0:
         c = min(crits, key=lambda c: abs(c - x0))
-        if c > 0:
-            x = c * c / x0
-            if crit_cfg["lo"] <= x <= crit_cfg["hi"]:
-                pts.append((f"{path}={x:.6g}", set_parameter(system, path, x)))
+        x = beyond_limit(system, path, c, crit_cfg["lo"], crit_cfg["hi"])
+        if x is not None:
+            pts.append((f"{path}={x:.6g}", set_parameter(system, path, x)))
     return pts
+
+
+def _refit(sim, expected):
+    """The nutation fit of a simulated record with the exact root ``expected`` (1/s) as the hint."""
+    from ..multibody import fit_nutation
+    from ..multibody.simulation import SKIP_STEPS
+
+    t = np.asarray(sim.time)
+    skip = min(SKIP_STEPS * sim.step, 0.1 * (t[-1] - t[0]))
+    fit = fit_nutation(t, sim.rates, skip=skip, expected=expected)
+    if getattr(sim, "stopped", "") and fit.stable is not False:
+        fit.message += f"; {sim.stopped}"
+    return fit
 
 
 def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, progress):
@@ -948,8 +1053,7 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
                                         note=f"exact model failed: {type(err).__name__}: {err}", at=at))
             continue
         W = sp.spin_rate
-        period = 2 * math.pi / max(abs(ref_f), 1e-3 * W)
-        duration = min(periods * period, cap)
+        duration = multibody_duration(ref_f, ref_g, W, periods, cap)
         step = cfg.get("step") or mb.default_step(sp)
         duration = max(duration, 60 * step)
         run = {"at": at, "parameter": crit_cfg["path"] if crit_cfg else None,
@@ -978,13 +1082,19 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
                     result.entries.append(Entry(q, c, "multibody", label, None, None, "exact model", None, None,
                                                 "", "error", note=str(err), at=at))
             continue
-        fit = sim.nutation
+        fit, fit_stable = sim.nutation, sim.stable
+        if hasattr(sim, "time") and hasattr(sim, "rates"):
+            # the nutation is the fitted mode nearest the exact root (not merely the strongest one:
+            # nonsymmetric_axial_fixed at W = 3.08 rad/s, a decaying rod mode at 1.63 rad/s had more RMS
+            # over 31 s than the growing nutation at -0.17 rad/s and was read as the nutation)
+            fit = _refit(sim, complex(ref_g, ref_f))
+            fit_stable = fit.stable
         f_mb = float(fit.signed_frequency) if hasattr(fit, "signed_frequency") else _signed(fit)
         g_mb = float(fit.growth_rate)
         tol_f, tol_g, e_f, e_g = multibody_tolerances(f_mb, g_mb, W, sim.step, fit)
         el_f = el_g = 0.0
         if coarse is not None:
-            cf = coarse.nutation
+            cf = _refit(coarse, complex(ref_g, ref_f)) if hasattr(coarse, "rates") else coarse.nutation
             el_f = abs(f_mb - (float(cf.signed_frequency) if hasattr(cf, "signed_frequency") else _signed(cf)))
             el_g = abs(g_mb - float(cf.growth_rate))
             # the element term replaces the fixed estimate by the measured E/2 vs E difference
@@ -1016,8 +1126,8 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
                                             _verdict(err, tol),
                                             fit.message, unit="1/s", at=at))
         if "stable" in quantities or at:
-            v = sim.stable
-            verdict = "n/a" if v is None else ("pass" if bool(v) == ref_stable else "FAIL")
+            v = fit_stable
+            verdict = "undecided" if v is None else ("pass" if bool(v) == ref_stable else "FAIL")
             result.entries.append(Entry("stable", "", "multibody", label, v, ref_stable, "exact model", None, None,
                                         "record decides growth/decay at 3 sigma", verdict, fit.message, at=at))
     progress(1.0, "multibody done")

@@ -43,7 +43,7 @@ from pathlib import Path
 
 from ..paths import get_parameter
 from .cases import Case, load_case
-from .harness import ComparisonResult, compare
+from .harness import ComparisonResult, beyond_limit, compare
 from .summary import (at_text, case_summary, conclusion, multibody_summary, pair_text, parameter_name,
                       summary_rows)
 
@@ -219,7 +219,9 @@ def analyse_case(case: Case, out: str, quick: bool, methods, resolution: dict | 
 
 def multibody_sides(case: Case, summary: dict) -> list:
     """Values of the critical parameter where exudyn runs: the case's ``sides``, else the nominal
-    value and its mirror ``c^2 / x0`` beyond the nearest exact limit ``c`` (when in range)."""
+    value and the point beyond the nearest exact limit ``c`` that
+    :func:`~.harness.beyond_limit` chooses (the largest exact growth rate among
+    points up to the mirror ``c^2 / x0``, within range)."""
     mb = case.settings["multibody"]
     crit = case.settings["critical"]
     if mb.get("sides"):
@@ -229,8 +231,9 @@ def multibody_sides(case: Case, summary: dict) -> list:
     cs = [c["value"] for c in summary["critical"] if c["parameter"] == crit["path"]]
     if cs and x0 > 0:
         c = min(cs, key=lambda c: abs(c - x0))
-        if c > 0 and crit["lo"] <= c * c / x0 <= crit["hi"]:
-            sides.append(c * c / x0)
+        x = beyond_limit(case.system, crit["path"], c, crit["lo"], crit["hi"])
+        if x is not None:
+            sides.append(x)
     return sides
 
 
@@ -591,7 +594,7 @@ def _notes(r) -> list:
 
 #: verdict words -> the class of their table cell (the verdict and the accuracy column are coloured)
 _CELL = {"pass": "ok", "converged": "ok", "accurate": "ok", "FAIL": "bad", "error": "bad", "INACCURATE": "bad",
-         "n/a": "na", "reference": "ref"}
+         "n/a": "na", "undecided": "na", "reference": "ref"}
 
 
 def _html_table(headers, rows, verdict_col=None, cls="") -> str:
