@@ -33,3 +33,26 @@ def test_exudyn_gate_at_3e3_on_the_prolate_example():
     """The user-facing gate of the issue, on the four-boom craft at its nominal spin."""
     assert_methods_agree(get_case("radial_booms_hub_inertia"), quantity="nutation",
                          methods=("impedance", "multibody"), rtol=3e-3, component="frequency", quick=True)
+
+
+@pytest.mark.parametrize("name", ["nonsymmetric_axial_fixed", "dual_spin"])
+def test_exudyn_diverges_where_the_exact_model_has_a_real_root_beyond_the_limit(name):
+    """The report's point beyond the limit (multibody_sides: the largest exact growth). Measured
+    (8 vs 4 elements): nonsymmetric_axial_fixed W = 2.765 rad/s, growth 0.07159 +/- 0.0014 1/s
+    against the exact 0.07171 (44.7 s to the amplitude limit, 19 s wall); dual_spin R = 81.65
+    N m s, 0.02657 +/- 1.2e-5 against 0.02656 (105 s, 35 s wall). Before, at the mirror points
+    (W = 3.08, R = 66.7) exudyn's verdict was 'stable' against the exact 'unstable'."""
+    from spinstab.comparisons.harness import beyond_limit
+    from spinstab.comparisons.report import multibody_task
+    from spinstab.impedance import critical_values
+    from spinstab.paths import get_parameter
+
+    case = get_case(name)
+    cr = case.settings["critical"]
+    x0 = get_parameter(case.system, cr["path"])
+    c = min(critical_values(case.system, cr["path"], cr["lo"], cr["hi"]).critical, key=lambda c: abs(c - x0))
+    res = multibody_task(case, False, beyond_limit(case.system, cr["path"], c, cr["lo"], cr["hi"]))
+    st = [e for e in res["entries"] if e.quantity == "stable"]
+    assert [e.value for e in st] == [False] and st[0].reference is False
+    assert all(e.verdict == "pass" for e in res["entries"]), [(e.quantity, e.component, e.verdict)
+                                                              for e in res["entries"]]
