@@ -68,6 +68,9 @@ MOMENTUM_TOLERANCE = 1e-3
 #: of the initial state is damped by the integrator within this time).
 SKIP_STEPS = 100
 
+#: Default record of a divergent (real) exact nutation root: e-foldings of its growth rate.
+DIVERGENT_EFOLDS = 4.0
+
 
 # ---------------------------------------------------------------------------
 # defaults
@@ -169,7 +172,8 @@ def default_record(system: System, elements: int | None = None, step: float | No
     to two e-folding times of its growth rate when that decides the verdict
     sooner (at least ``MIN_PERIODS`` periods), and capped at ``DEFAULT_WORK``
     element-steps (the note then says so and how long a full record would
-    be). Without the exact nutation (or a non-oscillating one): the
+    be). A divergent exact root (real, growing): ``DIVERGENT_EFOLDS``
+    e-foldings of it. Without the exact nutation (or a non-oscillating one): the
     rigid-body period, or the spin period when that is slower than 2 % of
     the spin.
     """
@@ -178,6 +182,16 @@ def default_record(system: System, elements: int | None = None, step: float | No
     step = default_step(system) if step is None else step
     exact = exact_nutation(system)
     source = "exact-model"
+    if exact is not None and exact[0] <= 1e-6 * W and exact[1] > 0:
+        # a divergent (real) root: a few e-foldings; the amplitude limit ends the run after ~2.3
+        duration = DIVERGENT_EFOLDS / exact[1]
+        work = max(1, elements * len(system.rods))
+        cap = DEFAULT_WORK / work * step
+        note = f"{DIVERGENT_EFOLDS:g} e-foldings of the exact model's divergent root ({exact[1]:.4g} 1/s)"
+        if duration > cap:
+            note += f", capped at {cap:.4g} s ({DEFAULT_WORK:.0e} element-steps)"
+            duration = cap
+        return duration, note
     if exact is not None and exact[0] > 1e-6 * W:
         nut, g = exact
     else:

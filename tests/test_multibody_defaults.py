@@ -40,6 +40,20 @@ def test_default_record_of_a_damped_craft_uses_its_exact_period_and_decay():
     assert "exact-model" in note and "capped" not in note
 
 
+def test_default_record_of_a_divergent_craft_is_a_few_e_foldings_of_its_real_root():
+    """nonsymmetric_axial_fixed at W = 2.6 rad/s: the nutation pair is real (s = +0.0669 1/s)."""
+    from spinstab.comparisons.cases import load_case
+    from spinstab.multibody.simulation import DIVERGENT_EFOLDS
+    from spinstab.paths import set_parameter
+
+    s = set_parameter(load_case("comparisons/cases/nonsymmetric_axial_fixed.toml").system, "spin_rate", 2.6)
+    nut = natural_frequencies(s).nutation
+    assert nut.frequency == 0.0 and nut.growth_rate > 0
+    duration, note = default_record(s)
+    assert duration == pytest.approx(DIVERGENT_EFOLDS / nut.growth_rate, rel=1e-12)
+    assert "divergent" in note
+
+
 def test_mesh_warning_when_coarser_than_the_wire_booms_need():
     s = scispin()
     assert default_elements(s) == 32
