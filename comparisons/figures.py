@@ -120,7 +120,9 @@ def plot_convergence(result) -> Figure:
                 handles.setdefault(f"{basis}: no value", h)
         name = key
         if key.startswith("critical "):
-            name = "critical " + parameter_name(key[len("critical "):].split(" #")[0], unit=False)
+            path = next((e.path for e in result.entries if e.quantity == "critical" and e.path
+                         and f"critical {e.component}" == key), None)
+            name = "critical " + parameter_name(path, unit=False) if path else key
         ax.set_title(f"{name}\nexact {exact:.10g}", fontsize=8)
         ax.set_xlabel("modes per rod and plane N")
         ax.set_ylabel("relative error")

@@ -94,7 +94,7 @@ from ..paths import get_parameter, set_parameter
 from ..results import Nutation, Stability
 from ..system import System
 from .cases import METHODS, QUANTITIES, REQUIRED_ACCURACY, Case, default_settings
-from .quantities import QUANTITY
+from .quantities import QUANTITY, critical_component, decoupled_component
 
 #: Modal tolerance: safety factor on |q_N - q_2N|.
 MODAL_SAFETY = 3.0
@@ -155,6 +155,12 @@ class Entry:
     accuracy : str or None
         "accurate" (error <= requirement; for "stable": the verdict equals
         the exact one), "INACCURATE", or None (nothing to judge).
+    path, index : str and int, or None
+        "critical": the parameter path and the 1-based (ascending) number of
+        the critical value (``component`` "spin_rate #1": "spin_rate", 1).
+    rod, plane, order : int, str and int, or None
+        "decoupled": rod index, plane ("meridian", "equatorial", "axial") and
+        1-based order of the frequency (``component`` "rod0 meridian 1").
     """
 
     quantity: str
@@ -175,6 +181,11 @@ class Entry:
     at: str = ""
     requirement: float | None = None
     accuracy: str | None = None
+    path: str | None = None
+    index: int | None = None
+    rod: int | None = None
+    plane: str | None = None
+    order: int | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -188,10 +199,10 @@ FAILING = ("FAIL", "error", "INACCURATE")
 ALL_QUANTITIES = tuple(QUANTITIES) + ("mobility",)
 
 
-def unit_of(system_or_path, quantity: str, component: str = "") -> str:
-    """SI unit of a quantity's component (:class:`~.quantities.Quantity`)."""
+def unit_of(system_or_path, quantity: str, component: str = "", path: str | None = None) -> str:
+    """SI unit of a quantity's component (:class:`~.quantities.Quantity`); ``path``: of a critical value."""
     q = QUANTITY.get(quantity)
-    return q.unit(component) if q is not None else ""
+    return q.unit(component, path) if q is not None else ""
 
 
 def _fmt(v, digits=10):
@@ -445,13 +456,28 @@ def _distinct_rods(system: System) -> list:
     return [c[0] for c in equal_rod_classes(system)]
 
 
-def _decoupled_components(dec: list, rods: list, count: int = 3) -> dict:
+def _decoupled_components(dec: list, rods: list, count: int = 3, parts: dict | None = None) -> dict:
+    """Component -> frequency (rad/s) of the first ``count`` decoupled frequencies of the ``rods``.
+
+    ``parts`` (optional) receives ``("decoupled", component) -> {"rod", "plane", "order"}``.
+    """
     out = {}
     for d in dec:
         if d["rod"] not in rods:
             continue
         for k, f in enumerate(sorted(d["frequencies"])[:count]):
-            out[f"rod{d['rod']} {d['plane']} {k + 1}"] = float(f)
+            comp = decoupled_component(d["rod"], d["plane"], k + 1)
+            out[comp] = float(f)
+            if parts is not None:
+                parts[("decoupled", comp)] = {"rod": int(d["rod"]), "plane": d["plane"], "order": k + 1}
+    return out
+
+
+def _parts(ex, quantity, comp, crit_cfg=None) -> dict:
+    """The structured fields (Entry keywords) of an exact component; for "critical" at least its path."""
+    out = dict(ex.get("parts", {}).get((quantity, comp), {}))
+    if quantity == "critical" and "path" not in out and crit_cfg is not None:
+        out["path"] = crit_cfg["path"]
     return out
 
 
@@ -634,7 +660,7 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
         result.timings[um.name] = time.perf_counter() - t0
     for e in result.entries:  # every entry with its unit (today's tables left some out)
         if not e.unit:
-            e.unit = unit_of(system, e.quantity, e.component)
+            e.unit = unit_of(system, e.quantity, e.component, e.path)
     judge_accuracy(result.entries, requirement)
     report(1.0, "done")
     return result
@@ -672,7 +698,7 @@ def _references(system, tables):
 
 
 def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> dict:
-    out = {"errors": {}}
+    out = {"errors": {}, "parts": {}}
 
     def attempt(quantity, fn):
         try:
@@ -694,7 +720,11 @@ def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> d
     def critical():
         res = exact.method.critical(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"],
                                     points=crit_cfg.get("points", 41))
-        out["critical"] = {f"{crit_cfg['path']} #{k + 1}": float(c) for k, c in enumerate(res.critical)}
+        out["critical"] = {}
+        for k, c in enumerate(res.critical):
+            comp = critical_component(crit_cfg["path"], k + 1)
+            out["critical"][comp] = float(c)
+            out["parts"][("critical", comp)] = {"path": crit_cfg["path"], "index": k + 1}
         out["critical_intervals"] = res.stable_intervals
 
     if "margin" in quantities:
@@ -705,7 +735,7 @@ def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> d
         attempt("nutation", nutation)
     if "decoupled" in quantities and system.rods:
         attempt("decoupled", lambda: out.__setitem__(
-            "decoupled", _decoupled_components(exact.decoupled, _distinct_rods(system))))
+            "decoupled", _decoupled_components(exact.decoupled, _distinct_rods(system), parts=out["parts"])))
     if crit_cfg is not None:
         attempt("critical", critical)
     return out
@@ -735,29 +765,31 @@ def _impedance_entries(result, ex, refs, system):
         if quantity == "critical" and not comps:
             result.entries.append(Entry("critical", f"{result.settings['critical']['path']}", "impedance",
                                         "impedance", None, None, "exact model", None, None, "", "reference",
-                                        note="no critical value in the range searched"))
+                                        note="no critical value in the range searched",
+                                        path=result.settings["critical"]["path"]))
         for comp, value in comps.items():
             ref = None
+            parts = _parts(ex, quantity, comp)
             if quantity == "critical":
-                path = comp.split(" #")[0]
-                ref = byq.get(("critical", path))
+                ref = byq.get(("critical", parts["path"]))
             else:
                 ref = byq.get((quantity, comp))
             if ref is None:
                 result.entries.append(Entry(quantity, comp, "impedance", "impedance", value, value,
                                             "exact model", None, None, "", "reference",
-                                            unit=UNITS.get(quantity, "")))
+                                            unit=UNITS.get(quantity, ""), **parts))
                 continue
             rv, rtol, r = ref
             err = _rel(value, rv, _scale(quantity, comp, rv, ex, system))
             result.entries.append(Entry(quantity, comp, "impedance", "impedance", value, rv, r.source, err, rtol,
-                                        r.basis, _verdict(err, rtol), unit=UNITS.get(quantity, "")))
+                                        r.basis, _verdict(err, rtol), unit=UNITS.get(quantity, ""), **parts))
     # literature components the exact model did not produce (e.g. a missing critical value)
     for (quantity, comp), (rv, rtol, r) in byq.items():
         if quantity == "critical":
-            if not any(k.startswith(comp + " #") for k in ex.get("critical", {})):
+            if not any(q == "critical" and p["path"] == comp for (q, _), p in ex.get("parts", {}).items()):
                 result.entries.append(Entry(quantity, comp, "impedance", "impedance", None, rv, r.source, None,
-                                            rtol, r.basis, "FAIL", note="the exact model found no critical value"))
+                                            rtol, r.basis, "FAIL", note="the exact model found no critical value",
+                                            path=comp))
         elif comp not in ex.get(quantity, {}):
             result.entries.append(Entry(quantity, comp, "impedance", "impedance", None, rv, r.source, None,
                                         rtol, r.basis, "FAIL", note="the exact model gave no such component"))
@@ -833,7 +865,7 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
                             note = "false stability: the truncated model calls an unstable craft stable"
                         result.entries.append(Entry(quantity, comp, "modal", label, value, ref, "exact model",
                                                     None, None, "verdict must equal the exact one", verdict,
-                                                    note, modes=N, basis=basis))
+                                                    note, modes=N, basis=basis, **_parts(ex, quantity, comp)))
                         continue
                     scale = _scale(quantity, comp, ref, ex, system)
                     err = _rel(value, ref, scale)
@@ -856,7 +888,7 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
                                 "call different roots the nutation")
                     result.entries.append(Entry(quantity, comp, "modal", label, value, ref, "exact model", err, tol,
                                                 f"{MODAL_SAFETY:g} |q_N - q_2N| (N={N} vs {2 * N})", verdict, note,
-                                                UNITS.get(quantity, ""), N, basis))
+                                                UNITS.get(quantity, ""), N, basis, **_parts(ex, quantity, comp)))
                     key = f"{quantity} {comp}".strip()
                     c = conv.setdefault(key, {"exact": ref, "scale": scale})
                     c.setdefault(basis, {"modes": [], "values": []})
@@ -1248,13 +1280,14 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
             continue
         for comp, v in comps.items():
             _check_component(method, quantity, comp, crit_cfg)
-            unit = unit_of(system, quantity, comp)
+            parts = _parts(ex, quantity, comp, crit_cfg)
+            unit = unit_of(system, quantity, comp, parts.get("path"))
             if quantity == "mobility":
                 err = float(v.value)
                 result.entries.append(Entry(quantity, comp, name, label, err, 0.0,
                                             "exact inv(A(s)), s = W (0.2 + j x), |x| <= 2", err, requirement,
                                             "accuracy requirement", "accurate" if err <= requirement else "INACCURATE",
-                                            unit=unit))
+                                            unit=unit, **parts))
                 continue
             ref_comps = ex.get(quantity, {})
             if quantity == "margin" and comp not in ref_comps and "margin" in ex:
@@ -1264,14 +1297,14 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
             if ex.get("errors", {}).get(quantity):
                 result.entries.append(Entry(quantity, comp, name, label, v.value, None, "exact model", None, None,
                                             "", "error", note="the exact model failed: " + ex["errors"][quantity],
-                                            unit=unit))
+                                            unit=unit, **parts))
                 continue
             ref = ref_comps.get(comp)
             if ref is None:
                 known = ", ".join(repr(c) for c in ref_comps) or "none"
                 result.entries.append(Entry(quantity, comp, name, label, v.value, None, "exact model", None, None,
                                             "", "n/a", note=f"the exact model has no such component here "
-                                            f"(it has {known})", unit=unit))
+                                            f"(it has {known})", unit=unit, **parts))
                 continue
             if quantity == "stable":
                 verdict = "n/a" if v.value is None else ("pass" if bool(v.value) == bool(ref) else "FAIL")
@@ -1279,7 +1312,7 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
                 if verdict == "FAIL" and v.value and not ref:
                     note = "false stability: the model calls an unstable craft stable"
                 result.entries.append(Entry(quantity, comp, name, label, v.value, ref, "exact model", None, None,
-                                            "verdict must equal the exact one", verdict, note, unit=unit))
+                                            "verdict must equal the exact one", verdict, note, unit=unit, **parts))
                 continue
             scale = _scale(quantity, comp, ref, ex, system)
             err = _rel(v.value, ref, scale)
@@ -1293,4 +1326,4 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
             if v.value is None and quantity == "critical":
                 verdict, v.note = "FAIL", "no stability boundary in the range (the exact model has one)"
             result.entries.append(Entry(quantity, comp, name, label, v.value, ref, "exact model", err, tol, basis,
-                                        verdict, v.note, unit))
+                                        verdict, v.note, unit, **parts))

@@ -48,6 +48,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from ..errors import ConfigError
+from .quantities import decoupled_component
 from ..system import AXIAL, RADIAL
 
 from ..literature import (ROTATING_CANTILEVER_HALF_DIGIT, ROTATING_CANTILEVER_PROVENANCE,  # noqa: F401
@@ -117,8 +118,8 @@ def hodges_rutkowski(system, params: dict) -> Reference:
                           f"table (speeds {sorted(ROTATING_CANTILEVER_TABLE)})")
     f1, f2, f3, lag1 = ROTATING_CANTILEVER_TABLE[key]
     values, rtol = {}, {}
-    for label, v in ((f"rod{index} meridian 1", f1), (f"rod{index} meridian 2", f2),
-                     (f"rod{index} meridian 3", f3), (f"rod{index} equatorial 1", lag1)):
+    for label, v in ((decoupled_component(index, "meridian", 1), f1), (decoupled_component(index, "meridian", 2), f2),
+                     (decoupled_component(index, "meridian", 3), f3), (decoupled_component(index, "equatorial", 1), lag1)):
         values[label] = v * unit
         rtol[label] = ROTATING_CANTILEVER_HALF_DIGIT / v
     return Reference("decoupled", values, rtol, "half a unit of the sixth printed decimal",

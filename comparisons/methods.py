@@ -369,7 +369,9 @@ def typed_values(method, answer) -> dict:
             if a.stable is not None:
                 out["stable"] = {"": Value(bool(a.stable))}
         elif isinstance(a, Limits):
-            out["critical"] = {f"{a.path} #{k + 1}": Value(float(c)) for k, c in enumerate(a.critical)}
+            from .quantities import critical_component
+
+            out["critical"] = {critical_component(a.path, k + 1): Value(float(c)) for k, c in enumerate(a.critical)}
         elif isinstance(a, dict):
             for q, comps in a.items():
                 if q not in VALUE_QUANTITIES:

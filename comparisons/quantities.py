@@ -25,6 +25,25 @@ PATH_UNITS = {"spin_rate": "rad/s", "mass": "kg", "inertia": "kg m^2", "length":
               "damping": "s", "momentum": "N m s"}
 
 
+def path_unit(path: str) -> str:
+    """SI unit of the parameter a path names (its last attribute), "" if unknown.
+
+    E.g. "spin_rate" -> "rad/s", "rods[0].length" -> "m".
+    """
+    leaf = path.split(".")[-1].split("[")[0]
+    return PATH_UNITS.get(leaf, "")
+
+
+def critical_component(path: str, index: int) -> str:
+    """Display string of the ``index``-th (1-based, ascending) critical value of ``path``: "spin_rate #1"."""
+    return f"{path} #{int(index)}"
+
+
+def decoupled_component(rod: int, plane: str, order: int) -> str:
+    """Display string of the ``order``-th (1-based) decoupled frequency of a rod in a plane: "rod0 meridian 1"."""
+    return f"rod{int(rod)} {plane} {int(order)}"
+
+
 @dataclass(frozen=True)
 class Quantity:
     """One quantity of the verification matrix.
@@ -49,11 +68,20 @@ class Quantity:
     units: dict
     pattern: str = ""
 
-    def unit(self, component: str = "") -> str:
-        """SI unit of a component ("critical": the unit of its parameter path)."""
+    def unit(self, component: str = "", path: str | None = None) -> str:
+        """SI unit of a component.
+
+        Parameters
+        ----------
+        component : str
+            The component's display string (ignored for "critical").
+        path : str, optional
+            "critical": the parameter path of the critical value (e.g.
+            "spin_rate", "rods[0].length"); its unit is the quantity's unit
+            ("" when no path is given).
+        """
         if self.name == "critical":
-            leaf = component.split(" #")[0].split(".")[-1].split("[")[0]
-            return PATH_UNITS.get(leaf, "")
+            return path_unit(path) if path else ""
         return self.units.get(component, self.units.get("*", ""))
 
     def check(self, component: str, where: str, path: str = "spin_rate") -> None:

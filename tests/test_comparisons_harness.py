@@ -133,3 +133,30 @@ def test_multibody_tolerance_model():
     wi = 2.5
     assert ef == pytest.approx(wi * (wi * 0.01) ** 2 / 12 + 1e-5 * 0.5)
     assert tf == pytest.approx(3e-5 + ef) and tg == pytest.approx(6e-6 + wi * (wi * 0.01) ** 3)
+
+
+def test_critical_entries_name_their_path_and_number_as_fields(false_stability, tmp_path):
+    """Each critical entry carries the case's path and the 1-based number of the exact limit it is
+    matched to; the unit follows from the path (spin_rate: rad/s), and the fields survive JSON."""
+    path = get_case("false_stability_radial_booms").settings["critical"]["path"]
+    crit = false_stability.select("critical")
+    assert crit and all(e.path == path and e.index == 1 and e.unit == "rad/s" for e in crit)
+    assert {e.component for e in crit} == {f"{path} #1"}
+    false_stability.save(tmp_path / "r.json")
+    back = ComparisonResult.load(tmp_path / "r.json").select("critical")
+    assert [(e.path, e.index) for e in back] == [(e.path, e.index) for e in crit]
+
+
+def test_decoupled_entries_name_rod_plane_and_order_of_the_exact_frequency():
+    """The (rod, plane, order) fields of each exact decoupled entry pick that frequency out of the
+    exact model's own decoupled list (sorted ascending, 1-based order)."""
+    from spinstab.comparisons.methods import ImpedanceMethod
+
+    case = get_case("axial_booms")
+    r = compare(case, methods=("impedance",), quantities=("decoupled",))
+    entries = r.select("decoupled")
+    assert entries
+    exact = {(d.rod, d.plane): sorted(d.frequencies) for d in ImpedanceMethod().decoupled(case.system)}
+    for e in entries:
+        assert e.value == exact[(e.rod, e.plane)][e.order - 1]
+        assert e.component == f"rod{e.rod} {e.plane} {e.order}"
