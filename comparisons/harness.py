@@ -111,7 +111,7 @@ BASES = ("cantilever", "rotating")
 RECORD_SAMPLES = 4000
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Entry:
     """One cell of the verification matrix.
 
@@ -756,15 +756,18 @@ def _impedance_entries(result, ex, refs, system):
         for comp, v in r.values.items():
             byq[(r.quantity, comp)] = (v, r.rtol[comp], r)
     for quantity, msg in ex.get("errors", {}).items():
-        result.entries.append(Entry(quantity, "", "impedance", "impedance", None, None, "exact model", None, None,
-                                    "", "error", note=msg))
+        result.entries.append(Entry(quantity=quantity, component="", method="impedance", label="impedance",
+                                    value=None, reference=None, reference_source="exact model", error=None,
+                                    tolerance=None, tolerance_basis="", verdict="error", note=msg))
     for quantity in ("margin", "stable", "critical", "nutation", "decoupled"):
         comps = ex.get(quantity)
         if comps is None:
             continue
         if quantity == "critical" and not comps:
-            result.entries.append(Entry("critical", f"{result.settings['critical']['path']}", "impedance",
-                                        "impedance", None, None, "exact model", None, None, "", "reference",
+            result.entries.append(Entry(quantity="critical", component=f"{result.settings['critical']['path']}",
+                                        method="impedance", label="impedance", value=None, reference=None,
+                                        reference_source="exact model", error=None, tolerance=None,
+                                        tolerance_basis="", verdict="reference",
                                         note="no critical value in the range searched",
                                         path=result.settings["critical"]["path"]))
         for comp, value in comps.items():
@@ -775,24 +778,30 @@ def _impedance_entries(result, ex, refs, system):
             else:
                 ref = byq.get((quantity, comp))
             if ref is None:
-                result.entries.append(Entry(quantity, comp, "impedance", "impedance", value, value,
-                                            "exact model", None, None, "", "reference",
+                result.entries.append(Entry(quantity=quantity, component=comp, method="impedance", label="impedance",
+                                            value=value, reference=value, reference_source="exact model", error=None,
+                                            tolerance=None, tolerance_basis="", verdict="reference",
                                             unit=UNITS.get(quantity, ""), **parts))
                 continue
             rv, rtol, r = ref
             err = _rel(value, rv, _scale(quantity, comp, rv, ex, system))
-            result.entries.append(Entry(quantity, comp, "impedance", "impedance", value, rv, r.source, err, rtol,
-                                        r.basis, _verdict(err, rtol), unit=UNITS.get(quantity, ""), **parts))
+            result.entries.append(Entry(quantity=quantity, component=comp, method="impedance", label="impedance",
+                                        value=value, reference=rv, reference_source=r.source, error=err,
+                                        tolerance=rtol, tolerance_basis=r.basis, verdict=_verdict(err, rtol),
+                                        unit=UNITS.get(quantity, ""), **parts))
     # literature components the exact model did not produce (e.g. a missing critical value)
     for (quantity, comp), (rv, rtol, r) in byq.items():
         if quantity == "critical":
             if not any(q == "critical" and p["path"] == comp for (q, _), p in ex.get("parts", {}).items()):
-                result.entries.append(Entry(quantity, comp, "impedance", "impedance", None, rv, r.source, None,
-                                            rtol, r.basis, "FAIL", note="the exact model found no critical value",
-                                            path=comp))
+                result.entries.append(Entry(quantity=quantity, component=comp, method="impedance", label="impedance",
+                                            value=None, reference=rv, reference_source=r.source, error=None,
+                                            tolerance=rtol, tolerance_basis=r.basis, verdict="FAIL",
+                                            note="the exact model found no critical value", path=comp))
         elif comp not in ex.get(quantity, {}):
-            result.entries.append(Entry(quantity, comp, "impedance", "impedance", None, rv, r.source, None,
-                                        rtol, r.basis, "FAIL", note="the exact model gave no such component"))
+            result.entries.append(Entry(quantity=quantity, component=comp, method="impedance", label="impedance",
+                                        value=None, reference=rv, reference_source=r.source, error=None,
+                                        tolerance=rtol, tolerance_basis=r.basis, verdict="FAIL",
+                                        note="the exact model gave no such component"))
 
 
 # ------------------------------------------------------------------------------------ modal
@@ -863,9 +872,12 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
                         verdict = "pass" if value == ref else ("FAIL" if value is not None else "n/a")
                         if verdict == "FAIL" and value and not ref:
                             note = "false stability: the truncated model calls an unstable craft stable"
-                        result.entries.append(Entry(quantity, comp, "modal", label, value, ref, "exact model",
-                                                    None, None, "verdict must equal the exact one", verdict,
-                                                    note, modes=N, basis=basis, **_parts(ex, quantity, comp)))
+                        result.entries.append(Entry(quantity=quantity, component=comp, method="modal", label=label,
+                                                    value=value, reference=ref, reference_source="exact model",
+                                                    error=None, tolerance=None,
+                                                    tolerance_basis="verdict must equal the exact one",
+                                                    verdict=verdict, note=note, modes=N, basis=basis,
+                                                    **_parts(ex, quantity, comp)))
                         continue
                     scale = _scale(quantity, comp, ref, ex, system)
                     err = _rel(value, ref, scale)
@@ -886,9 +898,12 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
                         note = (f"the modal model has a root at |Im s| = {abs(near.imag):.10g} "
                                 f"(rel. diff {abs(abs(near.imag) - abs(ref)) / abs(ref):.1e}): the two models "
                                 "call different roots the nutation")
-                    result.entries.append(Entry(quantity, comp, "modal", label, value, ref, "exact model", err, tol,
-                                                f"{MODAL_SAFETY:g} |q_N - q_2N| (N={N} vs {2 * N})", verdict, note,
-                                                UNITS.get(quantity, ""), N, basis, **_parts(ex, quantity, comp)))
+                    result.entries.append(Entry(quantity=quantity, component=comp, method="modal", label=label,
+                                                value=value, reference=ref, reference_source="exact model", error=err,
+                                                tolerance=tol,
+                                                tolerance_basis=f"{MODAL_SAFETY:g} |q_N - q_2N| (N={N} vs {2 * N})",
+                                                verdict=verdict, note=note, unit=UNITS.get(quantity, ""), modes=N,
+                                                basis=basis, **_parts(ex, quantity, comp)))
                     key = f"{quantity} {comp}".strip()
                     c = conv.setdefault(key, {"exact": ref, "scale": scale})
                     c.setdefault(basis, {"modes": [], "values": []})
@@ -1080,8 +1095,9 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
                 ref_f, ref_g = ex["nutation"]["frequency"], ex["nutation"]["growth rate"]
             ref_stable = bool(side.stability(sp).stable)
         except Exception as err:  # the exact prediction is needed for the record length
-            result.entries.append(Entry("nutation", "frequency", "multibody", "multibody", None, None,
-                                        "exact model", None, None, "", "error",
+            result.entries.append(Entry(quantity="nutation", component="frequency", method="multibody",
+                                        label="multibody", value=None, reference=None, reference_source="exact model",
+                                        error=None, tolerance=None, tolerance_basis="", verdict="error",
                                         note=f"exact model failed: {type(err).__name__}: {err}", at=at))
             continue
         W = sp.spin_rate
@@ -1111,8 +1127,10 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
             result.runs.append(run)
             for q, c in (("nutation", "frequency"), ("nutation", "growth rate"), ("stable", "")):
                 if q in quantities or (q == "stable" and at):
-                    result.entries.append(Entry(q, c, "multibody", label, None, None, "exact model", None, None,
-                                                "", "error", note=str(err), at=at))
+                    result.entries.append(Entry(quantity=q, component=c, method="multibody", label=label, value=None,
+                                                reference=None, reference_source="exact model", error=None,
+                                                tolerance=None, tolerance_basis="", verdict="error", note=str(err),
+                                                at=at))
             continue
         fit, fit_stable = sim.nutation, sim.stable
         if hasattr(sim, "time") and hasattr(sim, "rates"):
@@ -1143,25 +1161,30 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
             sc = abs(ref_f) if ref_f else 1.0
             err = abs(f_mb - ref_f) / sc
             tol = tol_f / sc
-            result.entries.append(Entry("nutation", "frequency", "multibody", label, f_mb, ref_f, "exact model",
-                                        err, tol, f"3 x fit uncertainty {fit.frequency_uncertainty:.2g} rad/s "
-                                        f"+ time step {e_f - el_f:.2g} + elements {el_f:.2g} rad/s", _verdict(err, tol),
-                                        unit="rad/s", at=at))
+            result.entries.append(Entry(quantity="nutation", component="frequency", method="multibody", label=label,
+                                        value=f_mb, reference=ref_f, reference_source="exact model", error=err,
+                                        tolerance=tol,
+                                        tolerance_basis=f"3 x fit uncertainty {fit.frequency_uncertainty:.2g} rad/s "
+                                                        f"+ time step {e_f - el_f:.2g} + elements {el_f:.2g} rad/s",
+                                        verdict=_verdict(err, tol), unit="rad/s", at=at))
             if ref_g is not None:
                 sg = max(math.hypot(ref_f, ref_g), 1e-300)
                 err = abs(g_mb - ref_g) / sg
                 tol = tol_g / sg
-                result.entries.append(Entry("nutation", "growth rate", "multibody", label, g_mb, ref_g,
-                                            "exact model", err, tol,
-                                            f"3 x fit uncertainty {fit.growth_rate_uncertainty:.2g} 1/s "
-                                            f"+ algorithmic damping {e_g:.2g} + elements {el_g:.2g} 1/s",
-                                            _verdict(err, tol),
-                                            fit.message, unit="1/s", at=at))
+                result.entries.append(Entry(quantity="nutation", component="growth rate", method="multibody",
+                                            label=label, value=g_mb, reference=ref_g, reference_source="exact model",
+                                            error=err, tolerance=tol,
+                                            tolerance_basis=(f"3 x fit uncertainty {fit.growth_rate_uncertainty:.2g} "
+                                                             f"1/s + algorithmic damping {e_g:.2g} + elements "
+                                                             f"{el_g:.2g} 1/s"),
+                                            verdict=_verdict(err, tol), note=fit.message, unit="1/s", at=at))
         if "stable" in quantities or at:
             v = fit_stable
             verdict = "undecided" if v is None else ("pass" if bool(v) == ref_stable else "FAIL")
-            result.entries.append(Entry("stable", "", "multibody", label, v, ref_stable, "exact model", None, None,
-                                        "record decides growth/decay at 3 sigma", verdict, fit.message, at=at))
+            result.entries.append(Entry(quantity="stable", component="", method="multibody", label=label, value=v,
+                                        reference=ref_stable, reference_source="exact model", error=None,
+                                        tolerance=None, tolerance_basis="record decides growth/decay at 3 sigma",
+                                        verdict=verdict, note=fit.message, at=at))
     progress(1.0, "multibody done")
 
 
@@ -1259,12 +1282,14 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
     method, vals, notes = _user_values(method, system, quantities, crit_cfg, auto)
     label = method.label if method.name == name else f"{name} ({method.label})"
     if "*" in notes:
-        result.entries.append(Entry("", "", name, label, None, None, "exact model", None, None, "", "error",
-                                    note=notes["*"]))
+        result.entries.append(Entry(quantity="", component="", method=name, label=label, value=None, reference=None,
+                                    reference_source="exact model", error=None, tolerance=None, tolerance_basis="",
+                                    verdict="error", note=notes["*"]))
         return
     for q, msg in notes.items():
-        result.entries.append(Entry(q, "", name, label, None, None, "exact model", None, None, "", "error",
-                                    note=msg, unit=unit_of(system, q)))
+        result.entries.append(Entry(quantity=q, component="", method=name, label=label, value=None, reference=None,
+                                    reference_source="exact model", error=None, tolerance=None, tolerance_basis="",
+                                    verdict="error", note=msg, unit=unit_of(system, q)))
     # the case's critical values: a list (Limits) is matched value by value to the exact ones
     if "critical_all" in vals:
         from .methods import Value
@@ -1284,10 +1309,12 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
             unit = unit_of(system, quantity, comp, parts.get("path"))
             if quantity == "mobility":
                 err = float(v.value)
-                result.entries.append(Entry(quantity, comp, name, label, err, 0.0,
-                                            "exact inv(A(s)), s = W (0.2 + j x), |x| <= 2", err, requirement,
-                                            "accuracy requirement", "accurate" if err <= requirement else "INACCURATE",
-                                            unit=unit, **parts))
+                result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label, value=err,
+                                            reference=0.0,
+                                            reference_source="exact inv(A(s)), s = W (0.2 + j x), |x| <= 2",
+                                            error=err, tolerance=requirement, tolerance_basis="accuracy requirement",
+                                            verdict="accurate" if err <= requirement else "INACCURATE", unit=unit,
+                                            **parts))
                 continue
             ref_comps = ex.get(quantity, {})
             if quantity == "margin" and comp not in ref_comps and "margin" in ex:
@@ -1295,24 +1322,30 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
                     full_margin = exact.stab.components()
                 ref_comps = full_margin
             if ex.get("errors", {}).get(quantity):
-                result.entries.append(Entry(quantity, comp, name, label, v.value, None, "exact model", None, None,
-                                            "", "error", note="the exact model failed: " + ex["errors"][quantity],
-                                            unit=unit, **parts))
+                result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label,
+                                            value=v.value, reference=None, reference_source="exact model", error=None,
+                                            tolerance=None, tolerance_basis="", verdict="error",
+                                            note="the exact model failed: " + ex["errors"][quantity], unit=unit,
+                                            **parts))
                 continue
             ref = ref_comps.get(comp)
             if ref is None:
                 known = ", ".join(repr(c) for c in ref_comps) or "none"
-                result.entries.append(Entry(quantity, comp, name, label, v.value, None, "exact model", None, None,
-                                            "", "n/a", note=f"the exact model has no such component here "
-                                            f"(it has {known})", unit=unit, **parts))
+                result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label,
+                                            value=v.value, reference=None, reference_source="exact model", error=None,
+                                            tolerance=None, tolerance_basis="", verdict="n/a",
+                                            note=f"the exact model has no such component here (it has {known})",
+                                            unit=unit, **parts))
                 continue
             if quantity == "stable":
                 verdict = "n/a" if v.value is None else ("pass" if bool(v.value) == bool(ref) else "FAIL")
                 note = v.note
                 if verdict == "FAIL" and v.value and not ref:
                     note = "false stability: the model calls an unstable craft stable"
-                result.entries.append(Entry(quantity, comp, name, label, v.value, ref, "exact model", None, None,
-                                            "verdict must equal the exact one", verdict, note, unit=unit, **parts))
+                result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label,
+                                            value=v.value, reference=ref, reference_source="exact model", error=None,
+                                            tolerance=None, tolerance_basis="verdict must equal the exact one",
+                                            verdict=verdict, note=note, unit=unit, **parts))
                 continue
             scale = _scale(quantity, comp, ref, ex, system)
             err = _rel(v.value, ref, scale)
@@ -1325,5 +1358,6 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
                 verdict = "n/a" if err is None else ("accurate" if err <= tol else "INACCURATE")
             if v.value is None and quantity == "critical":
                 verdict, v.note = "FAIL", "no stability boundary in the range (the exact model has one)"
-            result.entries.append(Entry(quantity, comp, name, label, v.value, ref, "exact model", err, tol, basis,
-                                        verdict, v.note, unit, **parts))
+            result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label, value=v.value,
+                                        reference=ref, reference_source="exact model", error=err, tolerance=tol,
+                                        tolerance_basis=basis, verdict=verdict, note=v.note, unit=unit, **parts))

@@ -160,3 +160,19 @@ def test_decoupled_entries_name_rod_plane_and_order_of_the_exact_frequency():
     for e in entries:
         assert e.value == exact[(e.rod, e.plane)][e.order - 1]
         assert e.component == f"rod{e.rod} {e.plane} {e.order}"
+
+
+def test_entries_are_built_by_keyword_and_old_files_still_load():
+    """Entry takes keywords only (no 11 positional arguments to misorder); an entry saved before the
+    structured fields existed (no path/index/rod/plane/order, requirement, accuracy) loads with None."""
+    from spinstab.comparisons.harness import Entry
+
+    with pytest.raises(TypeError):
+        Entry("margin", "min eig", "impedance", "impedance", 1.0, 1.0, "exact model", None, None, "", "reference")
+    old = {"quantity": "critical", "component": "spin_rate #1", "method": "impedance", "label": "impedance",
+           "value": 0.79, "reference": 0.79, "reference_source": "exact model", "error": None, "tolerance": None,
+           "tolerance_basis": "", "verdict": "reference", "note": "", "unit": "rad/s", "modes": None,
+           "basis": None, "at": ""}
+    r = ComparisonResult.from_dict({"name": "n", "title": "t", "system": {}, "settings": {}, "entries": [old]})
+    (e,) = r.entries
+    assert (e.component, e.value, e.path, e.index, e.accuracy) == ("spin_rate #1", 0.79, None, None, None)
