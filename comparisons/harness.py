@@ -239,7 +239,10 @@ class ComparisonResult:
     system : dict
         Summary (mass properties, rods) of the nominal system.
     settings : dict
-        The case's ``[compare]`` settings as used.
+        What was asked for: the case's ``[compare]`` settings with the
+        arguments of :func:`compare` applied (``required_accuracy`` from
+        ``rtol``, ``critical``, ``reference``, ``multibody``, ``modes``,
+        ``bases``, ``quick``); never a result.
     entries : list of Entry
     convergence : dict
         quantity component -> basis -> {"modes": [...], "values": [...]}
@@ -254,6 +257,14 @@ class ComparisonResult:
     created : str
         ISO date and time.
     machine : str
+    methods_run : list of str
+        Names of the methods compared, in order: the built-in ones run
+        (always "impedance" first), then the user's models.
+    modal_critical : dict
+        "<basis> <N>" -> the modal model's critical values along the case's
+        critical path (units of that parameter), for every N computed
+        (the mode counts and their doubles); empty when no critical value
+        was asked for or the modal model was not run.
     """
 
     name: str
@@ -266,6 +277,8 @@ class ComparisonResult:
     timings: dict = field(default_factory=dict)
     created: str = ""
     machine: str = ""
+    methods_run: list = field(default_factory=list)
+    modal_critical: dict = field(default_factory=dict)
 
     # -- selection ----------------------------------------------------------------
     def select(self, quantity=None, methods=None, component=None, modes=None):
@@ -368,6 +381,7 @@ class ComparisonResult:
 
         return to_jsonable({
             "name": self.name, "title": self.title, "system": self.system, "settings": self.settings,
+            "methods_run": self.methods_run, "modal_critical": self.modal_critical,
             "entries": [e.to_dict() for e in self.entries], "convergence": self.convergence,
             "runs": self.runs, "timings": self.timings, "created": self.created, "machine": self.machine,
             "passed": self.passed, "counts": self.counts()})
@@ -383,10 +397,15 @@ class ComparisonResult:
     @classmethod
     def from_dict(cls, data: dict) -> "ComparisonResult":
         entries = [Entry(**e) for e in data["entries"]]  # older files: no requirement/accuracy (None)
-        return cls(name=data["name"], title=data["title"], system=data["system"], settings=data["settings"],
+        settings = dict(data["settings"])
+        # older files kept these results in the settings
+        methods_run = settings.pop("methods_run", [])
+        modal_critical = settings.pop("modal_critical", {})
+        return cls(name=data["name"], title=data["title"], system=data["system"], settings=settings,
                    entries=entries, convergence=data.get("convergence", {}), runs=data.get("runs", []),
                    timings=data.get("timings", {}), created=data.get("created", ""),
-                   machine=data.get("machine", ""))
+                   machine=data.get("machine", ""), methods_run=list(data.get("methods_run", methods_run)),
+                   modal_critical=dict(data.get("modal_critical", modal_critical)))
 
     @classmethod
     def load(cls, path) -> "ComparisonResult":
@@ -615,12 +634,11 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
     if multibody:
         settings["multibody"].update(multibody)
     settings["modes"], settings["bases"] = list(modes), list(bases)
-    settings["methods_run"] = list(methods) + [u.name for u in users]
     settings["quick"] = bool(quick)
     report = _progress_wrapper(progress)
 
     result = ComparisonResult(name=name, title=system.name or name, system=system_summary(system),
-                              settings=settings, entries=[],
+                              settings=settings, entries=[], methods_run=list(methods) + [u.name for u in users],
                               created=datetime.datetime.now().isoformat(timespec="seconds"),
                               machine=f"{platform.machine()} {platform.processor() or ''} "
                                       f"{platform.system()} Python {platform.python_version()}".strip())
@@ -918,8 +936,8 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
     result.convergence = conv
     # the modal model's boundaries per N (for the report)
     if crit_cfg is not None:
-        result.settings["modal_critical"] = {f"{basis} {N}": vals[(basis, N)][0].get("critical_all", [])
-                                             for basis in bases for N in levels}
+        result.modal_critical = {f"{basis} {N}": vals[(basis, N)][0].get("critical_all", [])
+                                 for basis in bases for N in levels}
     progress(1.0, "modal done")
 
 

@@ -287,8 +287,8 @@ def _finish_case(section: dict, case: Case, out: Path, mb_results: list) -> None
         result.runs.extend(mb["runs"])
     if mb_results:
         result.timings["multibody"] = sum(mb["wall_time"] for mb in mb_results)
-        if "multibody" not in result.settings.get("methods_run", ["multibody"]):
-            result.settings["methods_run"] = list(result.settings["methods_run"]) + ["multibody"]
+        if "multibody" not in result.methods_run:
+            result.methods_run = list(result.methods_run) + ["multibody"]
     d = out / case.name
     figures, errors = section["figures"], section["figure_errors"]
     if result.runs:

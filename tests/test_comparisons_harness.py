@@ -176,3 +176,34 @@ def test_entries_are_built_by_keyword_and_old_files_still_load():
     r = ComparisonResult.from_dict({"name": "n", "title": "t", "system": {}, "settings": {}, "entries": [old]})
     (e,) = r.entries
     assert (e.component, e.value, e.path, e.index, e.accuracy) == ("spin_rate #1", 0.79, None, None, None)
+
+
+def test_results_live_in_their_own_fields_not_in_the_settings(false_stability, tmp_path):
+    """settings keep what was asked for; the methods run and the modal boundaries per N are result
+    fields (the modal N=2 cantilever limit 1.469 rad/s is among its boundaries), and survive JSON; a
+    file written when they sat in the settings loads into the fields."""
+    r = false_stability
+    assert "methods_run" not in r.settings and "modal_critical" not in r.settings
+    assert r.settings["modes"] == [1, 2, 4, 8]
+    assert r.methods_run == ["impedance", "modal"]
+    (n2,) = [e.value for e in r.select("critical", methods=("modal",)) if e.modes == 2 and e.basis == "cantilever"]
+    assert n2 in r.modal_critical["cantilever 2"] and r.modal_critical["cantilever 1"] == []
+    assert set(r.modal_critical) == {f"{b} {n}" for b in ("cantilever", "rotating") for n in (1, 2, 4, 8, 16)}
+    r.save(tmp_path / "r.json")
+    back = ComparisonResult.load(tmp_path / "r.json")
+    assert (back.methods_run, back.modal_critical, back.settings) == (r.methods_run, r.modal_critical, r.settings)
+    old = json.loads(r.to_json())
+    old["settings"].update(methods_run=old.pop("methods_run"), modal_critical=old.pop("modal_critical"))
+    back = ComparisonResult.from_dict(old)
+    assert (back.methods_run, back.modal_critical, back.settings) == (r.methods_run, r.modal_critical, r.settings)
+
+
+def test_a_users_model_is_listed_among_the_methods_run():
+    from spinstab.comparisons.methods import Method
+
+    case = get_case("model1_eq30")
+    ex = compare(case, methods=("impedance",), quantities=("nutation",))
+    f = ex.select("nutation", component="frequency")[0].value
+    mine = Method.from_function("my model", lambda system: {"nutation": {"frequency": f}})
+    r = compare(case, methods=("impedance",), quantities=("nutation",), against=(mine,))
+    assert r.methods_run == ["impedance", "my model"] and "methods_run" not in r.settings
