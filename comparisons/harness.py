@@ -94,7 +94,7 @@ from ..paths import get_parameter, set_parameter
 from ..results import Nutation, Stability
 from ..system import System
 from .cases import METHODS, QUANTITIES, REQUIRED_ACCURACY, Case, default_settings
-from .quantities import QUANTITY
+from .quantities import QUANTITY, critical_component, decoupled_component
 
 #: Modal tolerance: safety factor on |q_N - q_2N|.
 MODAL_SAFETY = 3.0
@@ -111,7 +111,7 @@ BASES = ("cantilever", "rotating")
 RECORD_SAMPLES = 4000
 
 
-@dataclass
+@dataclass(kw_only=True)
 class Entry:
     """One cell of the verification matrix.
 
@@ -155,6 +155,12 @@ class Entry:
     accuracy : str or None
         "accurate" (error <= requirement; for "stable": the verdict equals
         the exact one), "INACCURATE", or None (nothing to judge).
+    path, index : str and int, or None
+        "critical": the parameter path and the 1-based (ascending) number of
+        the critical value (``component`` "spin_rate #1": "spin_rate", 1).
+    rod, plane, order : int, str and int, or None
+        "decoupled": rod index, plane ("meridian", "equatorial", "axial") and
+        1-based order of the frequency (``component`` "rod0 meridian 1").
     """
 
     quantity: str
@@ -175,6 +181,11 @@ class Entry:
     at: str = ""
     requirement: float | None = None
     accuracy: str | None = None
+    path: str | None = None
+    index: int | None = None
+    rod: int | None = None
+    plane: str | None = None
+    order: int | None = None
 
     def to_dict(self) -> dict:
         return asdict(self)
@@ -188,10 +199,10 @@ FAILING = ("FAIL", "error", "INACCURATE")
 ALL_QUANTITIES = tuple(QUANTITIES) + ("mobility",)
 
 
-def unit_of(system_or_path, quantity: str, component: str = "") -> str:
-    """SI unit of a quantity's component (:class:`~.quantities.Quantity`)."""
+def unit_of(system_or_path, quantity: str, component: str = "", path: str | None = None) -> str:
+    """SI unit of a quantity's component (:class:`~.quantities.Quantity`); ``path``: of a critical value."""
     q = QUANTITY.get(quantity)
-    return q.unit(component) if q is not None else ""
+    return q.unit(component, path) if q is not None else ""
 
 
 def _fmt(v, digits=10):
@@ -228,7 +239,10 @@ class ComparisonResult:
     system : dict
         Summary (mass properties, rods) of the nominal system.
     settings : dict
-        The case's ``[compare]`` settings as used.
+        What was asked for: the case's ``[compare]`` settings with the
+        arguments of :func:`compare` applied (``required_accuracy`` from
+        ``rtol``, ``critical``, ``reference``, ``multibody``, ``modes``,
+        ``bases``, ``quick``); never a result.
     entries : list of Entry
     convergence : dict
         quantity component -> basis -> {"modes": [...], "values": [...]}
@@ -243,6 +257,14 @@ class ComparisonResult:
     created : str
         ISO date and time.
     machine : str
+    methods_run : list of str
+        Names of the methods compared, in order: the built-in ones run
+        (always "impedance" first), then the user's models.
+    modal_critical : dict
+        "<basis> <N>" -> the modal model's critical values along the case's
+        critical path (units of that parameter), for every N computed
+        (the mode counts and their doubles); empty when no critical value
+        was asked for or the modal model was not run.
     """
 
     name: str
@@ -255,6 +277,8 @@ class ComparisonResult:
     timings: dict = field(default_factory=dict)
     created: str = ""
     machine: str = ""
+    methods_run: list = field(default_factory=list)
+    modal_critical: dict = field(default_factory=dict)
 
     # -- selection ----------------------------------------------------------------
     def select(self, quantity=None, methods=None, component=None, modes=None):
@@ -357,6 +381,7 @@ class ComparisonResult:
 
         return to_jsonable({
             "name": self.name, "title": self.title, "system": self.system, "settings": self.settings,
+            "methods_run": self.methods_run, "modal_critical": self.modal_critical,
             "entries": [e.to_dict() for e in self.entries], "convergence": self.convergence,
             "runs": self.runs, "timings": self.timings, "created": self.created, "machine": self.machine,
             "passed": self.passed, "counts": self.counts()})
@@ -372,10 +397,15 @@ class ComparisonResult:
     @classmethod
     def from_dict(cls, data: dict) -> "ComparisonResult":
         entries = [Entry(**e) for e in data["entries"]]  # older files: no requirement/accuracy (None)
-        return cls(name=data["name"], title=data["title"], system=data["system"], settings=data["settings"],
+        settings = dict(data["settings"])
+        # older files kept these results in the settings
+        methods_run = settings.pop("methods_run", [])
+        modal_critical = settings.pop("modal_critical", {})
+        return cls(name=data["name"], title=data["title"], system=data["system"], settings=settings,
                    entries=entries, convergence=data.get("convergence", {}), runs=data.get("runs", []),
                    timings=data.get("timings", {}), created=data.get("created", ""),
-                   machine=data.get("machine", ""))
+                   machine=data.get("machine", ""), methods_run=list(data.get("methods_run", methods_run)),
+                   modal_critical=dict(data.get("modal_critical", modal_critical)))
 
     @classmethod
     def load(cls, path) -> "ComparisonResult":
@@ -445,13 +475,28 @@ def _distinct_rods(system: System) -> list:
     return [c[0] for c in equal_rod_classes(system)]
 
 
-def _decoupled_components(dec: list, rods: list, count: int = 3) -> dict:
+def _decoupled_components(dec: list, rods: list, count: int = 3, parts: dict | None = None) -> dict:
+    """Component -> frequency (rad/s) of the first ``count`` decoupled frequencies of the ``rods``.
+
+    ``parts`` (optional) receives ``("decoupled", component) -> {"rod", "plane", "order"}``.
+    """
     out = {}
     for d in dec:
         if d["rod"] not in rods:
             continue
         for k, f in enumerate(sorted(d["frequencies"])[:count]):
-            out[f"rod{d['rod']} {d['plane']} {k + 1}"] = float(f)
+            comp = decoupled_component(d["rod"], d["plane"], k + 1)
+            out[comp] = float(f)
+            if parts is not None:
+                parts[("decoupled", comp)] = {"rod": int(d["rod"]), "plane": d["plane"], "order": k + 1}
+    return out
+
+
+def _parts(ex, quantity, comp, crit_cfg=None) -> dict:
+    """The structured fields (Entry keywords) of an exact component; for "critical" at least its path."""
+    out = dict(ex.get("parts", {}).get((quantity, comp), {}))
+    if quantity == "critical" and "path" not in out and crit_cfg is not None:
+        out["path"] = crit_cfg["path"]
     return out
 
 
@@ -589,12 +634,11 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
     if multibody:
         settings["multibody"].update(multibody)
     settings["modes"], settings["bases"] = list(modes), list(bases)
-    settings["methods_run"] = list(methods) + [u.name for u in users]
     settings["quick"] = bool(quick)
     report = _progress_wrapper(progress)
 
     result = ComparisonResult(name=name, title=system.name or name, system=system_summary(system),
-                              settings=settings, entries=[],
+                              settings=settings, entries=[], methods_run=list(methods) + [u.name for u in users],
                               created=datetime.datetime.now().isoformat(timespec="seconds"),
                               machine=f"{platform.machine()} {platform.processor() or ''} "
                                       f"{platform.system()} Python {platform.python_version()}".strip())
@@ -634,7 +678,7 @@ def compare(system, methods=METHODS, modes=DEFAULT_MODES, *, bases=BASES, quanti
         result.timings[um.name] = time.perf_counter() - t0
     for e in result.entries:  # every entry with its unit (today's tables left some out)
         if not e.unit:
-            e.unit = unit_of(system, e.quantity, e.component)
+            e.unit = unit_of(system, e.quantity, e.component, e.path)
     judge_accuracy(result.entries, requirement)
     report(1.0, "done")
     return result
@@ -672,7 +716,7 @@ def _references(system, tables):
 
 
 def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> dict:
-    out = {"errors": {}}
+    out = {"errors": {}, "parts": {}}
 
     def attempt(quantity, fn):
         try:
@@ -694,7 +738,11 @@ def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> d
     def critical():
         res = exact.method.critical(system, crit_cfg["path"], crit_cfg["lo"], crit_cfg["hi"],
                                     points=crit_cfg.get("points", 41))
-        out["critical"] = {f"{crit_cfg['path']} #{k + 1}": float(c) for k, c in enumerate(res.critical)}
+        out["critical"] = {}
+        for k, c in enumerate(res.critical):
+            comp = critical_component(crit_cfg["path"], k + 1)
+            out["critical"][comp] = float(c)
+            out["parts"][("critical", comp)] = {"path": crit_cfg["path"], "index": k + 1}
         out["critical_intervals"] = res.stable_intervals
 
     if "margin" in quantities:
@@ -705,7 +753,7 @@ def _exact_values(system, exact, quantities, crit_cfg, keep_diagonal=False) -> d
         attempt("nutation", nutation)
     if "decoupled" in quantities and system.rods:
         attempt("decoupled", lambda: out.__setitem__(
-            "decoupled", _decoupled_components(exact.decoupled, _distinct_rods(system))))
+            "decoupled", _decoupled_components(exact.decoupled, _distinct_rods(system), parts=out["parts"])))
     if crit_cfg is not None:
         attempt("critical", critical)
     return out
@@ -726,41 +774,52 @@ def _impedance_entries(result, ex, refs, system):
         for comp, v in r.values.items():
             byq[(r.quantity, comp)] = (v, r.rtol[comp], r)
     for quantity, msg in ex.get("errors", {}).items():
-        result.entries.append(Entry(quantity, "", "impedance", "impedance", None, None, "exact model", None, None,
-                                    "", "error", note=msg))
+        result.entries.append(Entry(quantity=quantity, component="", method="impedance", label="impedance",
+                                    value=None, reference=None, reference_source="exact model", error=None,
+                                    tolerance=None, tolerance_basis="", verdict="error", note=msg))
     for quantity in ("margin", "stable", "critical", "nutation", "decoupled"):
         comps = ex.get(quantity)
         if comps is None:
             continue
         if quantity == "critical" and not comps:
-            result.entries.append(Entry("critical", f"{result.settings['critical']['path']}", "impedance",
-                                        "impedance", None, None, "exact model", None, None, "", "reference",
-                                        note="no critical value in the range searched"))
+            result.entries.append(Entry(quantity="critical", component=f"{result.settings['critical']['path']}",
+                                        method="impedance", label="impedance", value=None, reference=None,
+                                        reference_source="exact model", error=None, tolerance=None,
+                                        tolerance_basis="", verdict="reference",
+                                        note="no critical value in the range searched",
+                                        path=result.settings["critical"]["path"]))
         for comp, value in comps.items():
             ref = None
+            parts = _parts(ex, quantity, comp)
             if quantity == "critical":
-                path = comp.split(" #")[0]
-                ref = byq.get(("critical", path))
+                ref = byq.get(("critical", parts["path"]))
             else:
                 ref = byq.get((quantity, comp))
             if ref is None:
-                result.entries.append(Entry(quantity, comp, "impedance", "impedance", value, value,
-                                            "exact model", None, None, "", "reference",
-                                            unit=UNITS.get(quantity, "")))
+                result.entries.append(Entry(quantity=quantity, component=comp, method="impedance", label="impedance",
+                                            value=value, reference=value, reference_source="exact model", error=None,
+                                            tolerance=None, tolerance_basis="", verdict="reference",
+                                            unit=UNITS.get(quantity, ""), **parts))
                 continue
             rv, rtol, r = ref
             err = _rel(value, rv, _scale(quantity, comp, rv, ex, system))
-            result.entries.append(Entry(quantity, comp, "impedance", "impedance", value, rv, r.source, err, rtol,
-                                        r.basis, _verdict(err, rtol), unit=UNITS.get(quantity, "")))
+            result.entries.append(Entry(quantity=quantity, component=comp, method="impedance", label="impedance",
+                                        value=value, reference=rv, reference_source=r.source, error=err,
+                                        tolerance=rtol, tolerance_basis=r.basis, verdict=_verdict(err, rtol),
+                                        unit=UNITS.get(quantity, ""), **parts))
     # literature components the exact model did not produce (e.g. a missing critical value)
     for (quantity, comp), (rv, rtol, r) in byq.items():
         if quantity == "critical":
-            if not any(k.startswith(comp + " #") for k in ex.get("critical", {})):
-                result.entries.append(Entry(quantity, comp, "impedance", "impedance", None, rv, r.source, None,
-                                            rtol, r.basis, "FAIL", note="the exact model found no critical value"))
+            if not any(q == "critical" and p["path"] == comp for (q, _), p in ex.get("parts", {}).items()):
+                result.entries.append(Entry(quantity=quantity, component=comp, method="impedance", label="impedance",
+                                            value=None, reference=rv, reference_source=r.source, error=None,
+                                            tolerance=rtol, tolerance_basis=r.basis, verdict="FAIL",
+                                            note="the exact model found no critical value", path=comp))
         elif comp not in ex.get(quantity, {}):
-            result.entries.append(Entry(quantity, comp, "impedance", "impedance", None, rv, r.source, None,
-                                        rtol, r.basis, "FAIL", note="the exact model gave no such component"))
+            result.entries.append(Entry(quantity=quantity, component=comp, method="impedance", label="impedance",
+                                        value=None, reference=rv, reference_source=r.source, error=None,
+                                        tolerance=rtol, tolerance_basis=r.basis, verdict="FAIL",
+                                        note="the exact model gave no such component"))
 
 
 # ------------------------------------------------------------------------------------ modal
@@ -831,9 +890,12 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
                         verdict = "pass" if value == ref else ("FAIL" if value is not None else "n/a")
                         if verdict == "FAIL" and value and not ref:
                             note = "false stability: the truncated model calls an unstable craft stable"
-                        result.entries.append(Entry(quantity, comp, "modal", label, value, ref, "exact model",
-                                                    None, None, "verdict must equal the exact one", verdict,
-                                                    note, modes=N, basis=basis))
+                        result.entries.append(Entry(quantity=quantity, component=comp, method="modal", label=label,
+                                                    value=value, reference=ref, reference_source="exact model",
+                                                    error=None, tolerance=None,
+                                                    tolerance_basis="verdict must equal the exact one",
+                                                    verdict=verdict, note=note, modes=N, basis=basis,
+                                                    **_parts(ex, quantity, comp)))
                         continue
                     scale = _scale(quantity, comp, ref, ex, system)
                     err = _rel(value, ref, scale)
@@ -854,9 +916,12 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
                         note = (f"the modal model has a root at |Im s| = {abs(near.imag):.10g} "
                                 f"(rel. diff {abs(abs(near.imag) - abs(ref)) / abs(ref):.1e}): the two models "
                                 "call different roots the nutation")
-                    result.entries.append(Entry(quantity, comp, "modal", label, value, ref, "exact model", err, tol,
-                                                f"{MODAL_SAFETY:g} |q_N - q_2N| (N={N} vs {2 * N})", verdict, note,
-                                                UNITS.get(quantity, ""), N, basis))
+                    result.entries.append(Entry(quantity=quantity, component=comp, method="modal", label=label,
+                                                value=value, reference=ref, reference_source="exact model", error=err,
+                                                tolerance=tol,
+                                                tolerance_basis=f"{MODAL_SAFETY:g} |q_N - q_2N| (N={N} vs {2 * N})",
+                                                verdict=verdict, note=note, unit=UNITS.get(quantity, ""), modes=N,
+                                                basis=basis, **_parts(ex, quantity, comp)))
                     key = f"{quantity} {comp}".strip()
                     c = conv.setdefault(key, {"exact": ref, "scale": scale})
                     c.setdefault(basis, {"modes": [], "values": []})
@@ -871,8 +936,8 @@ def _modal_entries(result, system, ex, quantities, crit_cfg, modes, bases, progr
     result.convergence = conv
     # the modal model's boundaries per N (for the report)
     if crit_cfg is not None:
-        result.settings["modal_critical"] = {f"{basis} {N}": vals[(basis, N)][0].get("critical_all", [])
-                                             for basis in bases for N in levels}
+        result.modal_critical = {f"{basis} {N}": vals[(basis, N)][0].get("critical_all", [])
+                                 for basis in bases for N in levels}
     progress(1.0, "modal done")
 
 
@@ -1048,8 +1113,9 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
                 ref_f, ref_g = ex["nutation"]["frequency"], ex["nutation"]["growth rate"]
             ref_stable = bool(side.stability(sp).stable)
         except Exception as err:  # the exact prediction is needed for the record length
-            result.entries.append(Entry("nutation", "frequency", "multibody", "multibody", None, None,
-                                        "exact model", None, None, "", "error",
+            result.entries.append(Entry(quantity="nutation", component="frequency", method="multibody",
+                                        label="multibody", value=None, reference=None, reference_source="exact model",
+                                        error=None, tolerance=None, tolerance_basis="", verdict="error",
                                         note=f"exact model failed: {type(err).__name__}: {err}", at=at))
             continue
         W = sp.spin_rate
@@ -1079,8 +1145,10 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
             result.runs.append(run)
             for q, c in (("nutation", "frequency"), ("nutation", "growth rate"), ("stable", "")):
                 if q in quantities or (q == "stable" and at):
-                    result.entries.append(Entry(q, c, "multibody", label, None, None, "exact model", None, None,
-                                                "", "error", note=str(err), at=at))
+                    result.entries.append(Entry(quantity=q, component=c, method="multibody", label=label, value=None,
+                                                reference=None, reference_source="exact model", error=None,
+                                                tolerance=None, tolerance_basis="", verdict="error", note=str(err),
+                                                at=at))
             continue
         fit, fit_stable = sim.nutation, sim.stable
         if hasattr(sim, "time") and hasattr(sim, "rates"):
@@ -1111,25 +1179,30 @@ def _multibody_entries(result, system, ex, quantities, crit_cfg, cfg, quick, pro
             sc = abs(ref_f) if ref_f else 1.0
             err = abs(f_mb - ref_f) / sc
             tol = tol_f / sc
-            result.entries.append(Entry("nutation", "frequency", "multibody", label, f_mb, ref_f, "exact model",
-                                        err, tol, f"3 x fit uncertainty {fit.frequency_uncertainty:.2g} rad/s "
-                                        f"+ time step {e_f - el_f:.2g} + elements {el_f:.2g} rad/s", _verdict(err, tol),
-                                        unit="rad/s", at=at))
+            result.entries.append(Entry(quantity="nutation", component="frequency", method="multibody", label=label,
+                                        value=f_mb, reference=ref_f, reference_source="exact model", error=err,
+                                        tolerance=tol,
+                                        tolerance_basis=f"3 x fit uncertainty {fit.frequency_uncertainty:.2g} rad/s "
+                                                        f"+ time step {e_f - el_f:.2g} + elements {el_f:.2g} rad/s",
+                                        verdict=_verdict(err, tol), unit="rad/s", at=at))
             if ref_g is not None:
                 sg = max(math.hypot(ref_f, ref_g), 1e-300)
                 err = abs(g_mb - ref_g) / sg
                 tol = tol_g / sg
-                result.entries.append(Entry("nutation", "growth rate", "multibody", label, g_mb, ref_g,
-                                            "exact model", err, tol,
-                                            f"3 x fit uncertainty {fit.growth_rate_uncertainty:.2g} 1/s "
-                                            f"+ algorithmic damping {e_g:.2g} + elements {el_g:.2g} 1/s",
-                                            _verdict(err, tol),
-                                            fit.message, unit="1/s", at=at))
+                result.entries.append(Entry(quantity="nutation", component="growth rate", method="multibody",
+                                            label=label, value=g_mb, reference=ref_g, reference_source="exact model",
+                                            error=err, tolerance=tol,
+                                            tolerance_basis=(f"3 x fit uncertainty {fit.growth_rate_uncertainty:.2g} "
+                                                             f"1/s + algorithmic damping {e_g:.2g} + elements "
+                                                             f"{el_g:.2g} 1/s"),
+                                            verdict=_verdict(err, tol), note=fit.message, unit="1/s", at=at))
         if "stable" in quantities or at:
             v = fit_stable
             verdict = "undecided" if v is None else ("pass" if bool(v) == ref_stable else "FAIL")
-            result.entries.append(Entry("stable", "", "multibody", label, v, ref_stable, "exact model", None, None,
-                                        "record decides growth/decay at 3 sigma", verdict, fit.message, at=at))
+            result.entries.append(Entry(quantity="stable", component="", method="multibody", label=label, value=v,
+                                        reference=ref_stable, reference_source="exact model", error=None,
+                                        tolerance=None, tolerance_basis="record decides growth/decay at 3 sigma",
+                                        verdict=verdict, note=fit.message, at=at))
     progress(1.0, "multibody done")
 
 
@@ -1227,12 +1300,14 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
     method, vals, notes = _user_values(method, system, quantities, crit_cfg, auto)
     label = method.label if method.name == name else f"{name} ({method.label})"
     if "*" in notes:
-        result.entries.append(Entry("", "", name, label, None, None, "exact model", None, None, "", "error",
-                                    note=notes["*"]))
+        result.entries.append(Entry(quantity="", component="", method=name, label=label, value=None, reference=None,
+                                    reference_source="exact model", error=None, tolerance=None, tolerance_basis="",
+                                    verdict="error", note=notes["*"]))
         return
     for q, msg in notes.items():
-        result.entries.append(Entry(q, "", name, label, None, None, "exact model", None, None, "", "error",
-                                    note=msg, unit=unit_of(system, q)))
+        result.entries.append(Entry(quantity=q, component="", method=name, label=label, value=None, reference=None,
+                                    reference_source="exact model", error=None, tolerance=None, tolerance_basis="",
+                                    verdict="error", note=msg, unit=unit_of(system, q)))
     # the case's critical values: a list (Limits) is matched value by value to the exact ones
     if "critical_all" in vals:
         from .methods import Value
@@ -1248,13 +1323,16 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
             continue
         for comp, v in comps.items():
             _check_component(method, quantity, comp, crit_cfg)
-            unit = unit_of(system, quantity, comp)
+            parts = _parts(ex, quantity, comp, crit_cfg)
+            unit = unit_of(system, quantity, comp, parts.get("path"))
             if quantity == "mobility":
                 err = float(v.value)
-                result.entries.append(Entry(quantity, comp, name, label, err, 0.0,
-                                            "exact inv(A(s)), s = W (0.2 + j x), |x| <= 2", err, requirement,
-                                            "accuracy requirement", "accurate" if err <= requirement else "INACCURATE",
-                                            unit=unit))
+                result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label, value=err,
+                                            reference=0.0,
+                                            reference_source="exact inv(A(s)), s = W (0.2 + j x), |x| <= 2",
+                                            error=err, tolerance=requirement, tolerance_basis="accuracy requirement",
+                                            verdict="accurate" if err <= requirement else "INACCURATE", unit=unit,
+                                            **parts))
                 continue
             ref_comps = ex.get(quantity, {})
             if quantity == "margin" and comp not in ref_comps and "margin" in ex:
@@ -1262,24 +1340,30 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
                     full_margin = exact.stab.components()
                 ref_comps = full_margin
             if ex.get("errors", {}).get(quantity):
-                result.entries.append(Entry(quantity, comp, name, label, v.value, None, "exact model", None, None,
-                                            "", "error", note="the exact model failed: " + ex["errors"][quantity],
-                                            unit=unit))
+                result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label,
+                                            value=v.value, reference=None, reference_source="exact model", error=None,
+                                            tolerance=None, tolerance_basis="", verdict="error",
+                                            note="the exact model failed: " + ex["errors"][quantity], unit=unit,
+                                            **parts))
                 continue
             ref = ref_comps.get(comp)
             if ref is None:
                 known = ", ".join(repr(c) for c in ref_comps) or "none"
-                result.entries.append(Entry(quantity, comp, name, label, v.value, None, "exact model", None, None,
-                                            "", "n/a", note=f"the exact model has no such component here "
-                                            f"(it has {known})", unit=unit))
+                result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label,
+                                            value=v.value, reference=None, reference_source="exact model", error=None,
+                                            tolerance=None, tolerance_basis="", verdict="n/a",
+                                            note=f"the exact model has no such component here (it has {known})",
+                                            unit=unit, **parts))
                 continue
             if quantity == "stable":
                 verdict = "n/a" if v.value is None else ("pass" if bool(v.value) == bool(ref) else "FAIL")
                 note = v.note
                 if verdict == "FAIL" and v.value and not ref:
                     note = "false stability: the model calls an unstable craft stable"
-                result.entries.append(Entry(quantity, comp, name, label, v.value, ref, "exact model", None, None,
-                                            "verdict must equal the exact one", verdict, note, unit=unit))
+                result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label,
+                                            value=v.value, reference=ref, reference_source="exact model", error=None,
+                                            tolerance=None, tolerance_basis="verdict must equal the exact one",
+                                            verdict=verdict, note=note, unit=unit, **parts))
                 continue
             scale = _scale(quantity, comp, ref, ex, system)
             err = _rel(v.value, ref, scale)
@@ -1292,5 +1376,6 @@ def _user_entries(result, method, system, ex, exact, quantities, crit_cfg, requi
                 verdict = "n/a" if err is None else ("accurate" if err <= tol else "INACCURATE")
             if v.value is None and quantity == "critical":
                 verdict, v.note = "FAIL", "no stability boundary in the range (the exact model has one)"
-            result.entries.append(Entry(quantity, comp, name, label, v.value, ref, "exact model", err, tol, basis,
-                                        verdict, v.note, unit))
+            result.entries.append(Entry(quantity=quantity, component=comp, method=name, label=label, value=v.value,
+                                        reference=ref, reference_source="exact model", error=err, tolerance=tol,
+                                        tolerance_basis=basis, verdict=verdict, note=v.note, unit=unit, **parts))

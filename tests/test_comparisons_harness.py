@@ -133,3 +133,77 @@ def test_multibody_tolerance_model():
     wi = 2.5
     assert ef == pytest.approx(wi * (wi * 0.01) ** 2 / 12 + 1e-5 * 0.5)
     assert tf == pytest.approx(3e-5 + ef) and tg == pytest.approx(6e-6 + wi * (wi * 0.01) ** 3)
+
+
+def test_critical_entries_name_their_path_and_number_as_fields(false_stability, tmp_path):
+    """Each critical entry carries the case's path and the 1-based number of the exact limit it is
+    matched to; the unit follows from the path (spin_rate: rad/s), and the fields survive JSON."""
+    path = get_case("false_stability_radial_booms").settings["critical"]["path"]
+    crit = false_stability.select("critical")
+    assert crit and all(e.path == path and e.index == 1 and e.unit == "rad/s" for e in crit)
+    assert {e.component for e in crit} == {f"{path} #1"}
+    false_stability.save(tmp_path / "r.json")
+    back = ComparisonResult.load(tmp_path / "r.json").select("critical")
+    assert [(e.path, e.index) for e in back] == [(e.path, e.index) for e in crit]
+
+
+def test_decoupled_entries_name_rod_plane_and_order_of_the_exact_frequency():
+    """The (rod, plane, order) fields of each exact decoupled entry pick that frequency out of the
+    exact model's own decoupled list (sorted ascending, 1-based order)."""
+    from spinstab.comparisons.methods import ImpedanceMethod
+
+    case = get_case("axial_booms")
+    r = compare(case, methods=("impedance",), quantities=("decoupled",))
+    entries = r.select("decoupled")
+    assert entries
+    exact = {(d.rod, d.plane): sorted(d.frequencies) for d in ImpedanceMethod().decoupled(case.system)}
+    for e in entries:
+        assert e.value == exact[(e.rod, e.plane)][e.order - 1]
+        assert e.component == f"rod{e.rod} {e.plane} {e.order}"
+
+
+def test_entries_are_built_by_keyword_and_old_files_still_load():
+    """Entry takes keywords only (no 11 positional arguments to misorder); an entry saved before the
+    structured fields existed (no path/index/rod/plane/order, requirement, accuracy) loads with None."""
+    from spinstab.comparisons.harness import Entry
+
+    with pytest.raises(TypeError):
+        Entry("margin", "min eig", "impedance", "impedance", 1.0, 1.0, "exact model", None, None, "", "reference")
+    old = {"quantity": "critical", "component": "spin_rate #1", "method": "impedance", "label": "impedance",
+           "value": 0.79, "reference": 0.79, "reference_source": "exact model", "error": None, "tolerance": None,
+           "tolerance_basis": "", "verdict": "reference", "note": "", "unit": "rad/s", "modes": None,
+           "basis": None, "at": ""}
+    r = ComparisonResult.from_dict({"name": "n", "title": "t", "system": {}, "settings": {}, "entries": [old]})
+    (e,) = r.entries
+    assert (e.component, e.value, e.path, e.index, e.accuracy) == ("spin_rate #1", 0.79, None, None, None)
+
+
+def test_results_live_in_their_own_fields_not_in_the_settings(false_stability, tmp_path):
+    """settings keep what was asked for; the methods run and the modal boundaries per N are result
+    fields (the modal N=2 cantilever limit 1.469 rad/s is among its boundaries), and survive JSON; a
+    file written when they sat in the settings loads into the fields."""
+    r = false_stability
+    assert "methods_run" not in r.settings and "modal_critical" not in r.settings
+    assert r.settings["modes"] == [1, 2, 4, 8]
+    assert r.methods_run == ["impedance", "modal"]
+    (n2,) = [e.value for e in r.select("critical", methods=("modal",)) if e.modes == 2 and e.basis == "cantilever"]
+    assert n2 in r.modal_critical["cantilever 2"] and r.modal_critical["cantilever 1"] == []
+    assert set(r.modal_critical) == {f"{b} {n}" for b in ("cantilever", "rotating") for n in (1, 2, 4, 8, 16)}
+    r.save(tmp_path / "r.json")
+    back = ComparisonResult.load(tmp_path / "r.json")
+    assert (back.methods_run, back.modal_critical, back.settings) == (r.methods_run, r.modal_critical, r.settings)
+    old = json.loads(r.to_json())
+    old["settings"].update(methods_run=old.pop("methods_run"), modal_critical=old.pop("modal_critical"))
+    back = ComparisonResult.from_dict(old)
+    assert (back.methods_run, back.modal_critical, back.settings) == (r.methods_run, r.modal_critical, r.settings)
+
+
+def test_a_users_model_is_listed_among_the_methods_run():
+    from spinstab.comparisons.methods import Method
+
+    case = get_case("model1_eq30")
+    ex = compare(case, methods=("impedance",), quantities=("nutation",))
+    f = ex.select("nutation", component="frequency")[0].value
+    mine = Method.from_function("my model", lambda system: {"nutation": {"frequency": f}})
+    r = compare(case, methods=("impedance",), quantities=("nutation",), against=(mine,))
+    assert r.methods_run == ["impedance", "my model"] and "methods_run" not in r.settings
