@@ -7,7 +7,7 @@ import pytest
 from spinstab import ConfigError, get_parameter, load_system, set_parameter, system_from_dict, system_to_toml
 from spinstab.cli import main
 
-from test_modal_newton import scispin
+from conftest import scispin
 
 MIXED = system_to_toml(scispin())
 

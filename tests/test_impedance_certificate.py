@@ -12,19 +12,9 @@ from spinstab.impedance.certify import certify
 from spinstab.literature import ROTATING_CANTILEVER_TABLE
 from spinstab.modal import ModalModel
 
-from conftest import EXAMPLES
+from conftest import EXAMPLES, scispin
 
 EXAMPLE_FILES = sorted(EXAMPLES.glob("*.toml"))
-SCISPIN = dict(length=20.0, mass_per_length=0.05, bending_stiffness=2.0, root=1.0, tip_mass=0.3)
-
-
-def scispin(spin_rate, damping=0.0):
-    """SciSpin-1: four 20 m wire-like booms with probes (eps 2.5e-4) and an axial magnetometer boom."""
-    rods = tuple(Rod("radial", azimuth_deg=a, damping=damping, **SCISPIN) for a in (0.0, 180.0, 90.0, 270.0)) + (
-        Rod("axial", 4.0, 0.8, 300.0, root=0.9, direction="+3", tip_mass=1.5, damping=damping),)
-    return System(spin_rate=spin_rate, body=Body(450.0, (380.0, 380.0, 420.0)), rods=rods, name="SciSpin-1")
-
-
 def zeros_in_rectangle(ev, certificate):
     """Eigenvalues inside the certificate's rectangle (both half-planes, as it counts)."""
     (a, b), (_, H) = certificate["region"]["re"], certificate["region"]["im"]

@@ -16,19 +16,11 @@ import numpy as np
 import pytest
 
 from spinstab import Body, Rod, Rotor, System
-from spinstab.errors import NumericalError
 from spinstab.impedance import campbell, natural_frequencies, stability
 from spinstab.modal import ModalModel
 from spinstab.nutation import identify, quasi_static_nutation
 
-
-def scispin(spin_rate=1.0, damping=0.0):
-    """SciSpin-1 of issue 11: oblate hub, four 20 m wire-like booms with probes, one axial boom."""
-    radial = dict(length=20.0, mass_per_length=0.05, bending_stiffness=2.0, root=1.0, tip_mass=0.3,
-                  damping=damping)
-    rods = tuple(Rod("radial", azimuth_deg=a, **radial) for a in (0.0, 180.0, 90.0, 270.0))
-    rods += (Rod("axial", 4.0, 0.8, 300.0, root=0.9, direction="+3", tip_mass=1.5, damping=damping),)
-    return System(spin_rate, Body(450.0, (380.0, 380.0, 420.0)), rods)
+from conftest import scispin
 
 
 def signed(nut):

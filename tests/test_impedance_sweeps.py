@@ -14,7 +14,7 @@ from spinstab.errors import ConfigError, NumericalError
 from spinstab.impedance import campbell, natural_frequencies, track_roots
 import spinstab.impedance.roots as roots_mod
 
-from test_impedance_nutation_identity import scispin
+from conftest import scispin
 
 
 def test_scispin_low_speed_campbell_finishes_with_the_single_speed_roots(tmp_path):

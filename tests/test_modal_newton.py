@@ -14,25 +14,16 @@ import json
 import numpy as np
 import pytest
 
-from spinstab import Body, Rod, Rotor, System
 from spinstab.cli import main
 from spinstab.modal import ModalModel
 
-
-def scispin(momentum=0.0):
-    radial = [Rod(kind="radial", length=20.0, mass_per_length=0.05, bending_stiffness=2.0, root=1.0,
-                  tip_mass=0.3, azimuth_deg=a) for a in (0.0, 180.0, 90.0, 270.0)]
-    axial = Rod(kind="axial", length=4.0, mass_per_length=0.8, bending_stiffness=300.0, root=0.9,
-                direction="+3", tip_mass=1.5)
-    rotors = (Rotor(momentum),) if momentum else ()
-    return System(spin_rate=1.0, body=Body(450.0, (380.0, 380.0, 420.0)), rods=(*radial, axial),
-                  rotors=rotors, name="SciSpin-1")
+from conftest import scispin
 
 
 @pytest.mark.parametrize("momentum, modes, basis", [(0.0, 2, "cantilever"), (40.0, 8, "cantilever"),
                                                     (40.0, 1, "rotating")])
 def test_scispin_nutation_root_is_an_eigenvalue_of_the_state_matrix(momentum, modes, basis):
-    m = ModalModel(scispin(momentum), modes, basis)
+    m = ModalModel(scispin(momentum=momentum), modes, basis)
     nut = m.nutation(compare_plain=False)
     s = complex(nut.growth_rate or 0.0, nut.signed_frequency)
     poles = m.poles()

@@ -13,7 +13,7 @@ from spinstab.impedance import natural_frequencies
 from spinstab.multibody.simulation import (DEFAULT_PERIODS, DEFAULT_WORK, default_elements, default_record,
                                            default_step, mesh_warning, rigid_nutation_frequency)
 
-from test_modal_newton import scispin
+from conftest import scispin
 from test_multibody_cli import ARGS, CRAFT
 
 
