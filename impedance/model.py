@@ -22,7 +22,6 @@ import numpy as np
 
 from ..errors import NumericalError
 from ..system import RADIAL, System
-from ..derived import cantilever_eigenvalues
 from .axial import axial_impedance
 from .radial import RadialRodSolver, apply_coefficients, radial_coefficients
 
