@@ -572,12 +572,16 @@ class TimeHistoryMethod(Method):
 class StateSpaceMethod(Method):
     """A python-control LTI with the hub channels (:meth:`Method.from_state_space`).
 
-    Derived: the poles (eigenvalues of the state matrix); the nutation, the
-    pole (Im s >= 0, |s| > 1e-6 W) whose residue in the transverse block
-    (M1, M2) -> (Omega1, Omega2) is largest, i.e. the mode the hub's
-    transverse rotation feels most (on the bundled cases the same root as
-    the modal model's continuation from the rigid body, except past Model
-    2's limit, where the models themselves disagree on the labelling); its
+    Derived: the poles (eigenvalues of the state matrix); the nutation, chosen
+    among the poles (Im s >= 0, |s| > 1e-6 W) by the exact model's rule
+    (:func:`spinstab.nutation.identify`, impedance/DERIVATION.md, "The
+    nutation mode on both sides of the limit") with each pole's residue in
+    the transverse block (M1, M2) -> (Omega1, Omega2), relative to the
+    largest, as its hub share: beyond the state space's own limit the
+    growing hub mode, below it the strongest non-growing one (the largest
+    residue alone had taken SciSpin-1's decaying 1.17 rad/s rod mode at
+    2 rad/s; past Model 2's limit the models still disagree on the
+    labelling); its
     direction from the pole's (Omega1, Omega2) eigenvector: prograde when
     they turn in the sense of the spin; the margin matrix ``K = P A(0)_12 / W`` from the frequency
     response (``A = inv(G)``, extrapolated to s = 0 from s = +-1e-5 W on the
@@ -657,6 +661,8 @@ class StateSpaceMethod(Method):
         return Stability(stable=bool(lam > 0 and not real_unstable), margin=lam, margin_matrix=K)
 
     def nutation(self, system) -> Nutation:
+        from ..nutation import identify
+
         A, B, C, _ = self.state_space(system)
         w, V = np.linalg.eig(A)
         try:
@@ -664,22 +670,24 @@ class StateSpaceMethod(Method):
         except np.linalg.LinAlgError as err:
             raise NumericalError(f"{self.name}: the state matrix is defective (no eigenvector basis)") from err
         W = system.spin_rate
-        best, k_best = -1.0, None
-        for k in range(len(w)):
-            if w[k].imag < 0 or abs(w[k]) <= 1e-6 * W:
-                continue
-            # residue of the transverse block (M1, M2) -> (Omega1, Omega2) at this pole
-            r = np.linalg.norm(np.outer(C[:2] @ V[:, k], L[k] @ B[:, :2]), 2)
-            if r > best:
-                best, k_best = r, k
-        if k_best is None:
+        ks = [k for k in range(len(w)) if w[k].imag >= 0 and abs(w[k]) > 1e-6 * W]
+        if not ks:
             raise NumericalError(f"{self.name}: no pole away from s = 0 (no nutation)")
+        # the hub share of each pole: its residue in the transverse block (M1, M2) -> (Omega1, Omega2),
+        # relative to the largest; the root is then chosen by the exact model's rule (spinstab.nutation):
+        # beyond the model's own limit the growing hub mode, below it the strongest non-growing one
+        r = np.array([np.linalg.norm(np.outer(C[:2] @ V[:, k], L[k] @ B[:, :2]), 2) for k in ks])
+        grows = np.array([w[k].real > 1e-10 * abs(w[k]) for k in ks])
+        ident = identify(w[ks], r / r.max(), grows, not self.stability(system).stable)
+        k_best = ks[ident.index]
+        cands = [complex(w[ks[j]]) for j in ident.candidates] if ident.ambiguous else []
         s = complex(w[k_best])
         if abs(s.imag) <= 1e-12 * abs(s):
-            return Nutation(0.0, float(s.real), s=complex(s.real, 0.0))
+            return Nutation(0.0, float(s.real), s=complex(s.real, 0.0), ambiguous=ident.ambiguous, candidates=cands)
         a, b = C[:2] @ V[:, k_best]
         sign = 1.0 if abs(a + 1j * b) >= abs(a - 1j * b) else -1.0
-        return Nutation(sign * abs(s.imag), float(s.real), s=complex(s.real, abs(s.imag)))
+        return Nutation(sign * abs(s.imag), float(s.real), s=complex(s.real, abs(s.imag)),
+                        ambiguous=ident.ambiguous, candidates=cands)
 
 
 # ================================================================================ loading

@@ -110,6 +110,21 @@ def test_state_space_gate_right_passes_wrong_fails(case):
         assert_matches_exact(get_case("false_stability_radial_booms").system, wrong, quantity="margin")
 
 
+def test_state_space_nutation_past_the_limit_is_the_growing_root_of_the_exact_rule():
+    # SciSpin-1 damped at 2 rad/s (issue 11): the largest transverse residue alone had picked the
+    # decaying 1.17 rad/s rod mode; the exact model's rule picks the growing retrograde nutation
+    from conftest import scispin
+    from spinstab.impedance import natural_frequencies
+
+    system = scispin(2.0, damping=0.05)
+    exact = natural_frequencies(system).nutation
+    nut = Method.from_state_space("FE 8", ModalModel(system, 8, "rotating").state_space()).nutation(system)
+    assert exact.direction == "retrograde" and exact.growth_rate > 0
+    assert nut.signed_frequency < 0 and nut.growth_rate > 0
+    assert abs(nut.signed_frequency) == pytest.approx(exact.frequency, rel=1e-3)
+    assert nut.growth_rate == pytest.approx(exact.growth_rate, rel=1e-2)
+
+
 def test_mobility_error_of_the_n_mode_state_space_falls_with_n():
     system = get_case("prolate_radial_booms").system
     errs = [mobility_error(Method.from_state_space(f"N{N}", ModalModel(system, N, "cantilever").state_space()),
