@@ -80,7 +80,11 @@ class _BlockDeterminants:
         return out
 
 
-def decoupled_blocks(model: ImpedanceModel) -> list:
+#: two generic points (in units of W) at which the sparsity pattern of A is read
+PATTERN_POINTS = (0.37 + 0.91j, 0.11 + 2.3j)
+
+
+def decoupled_blocks(model: ImpedanceModel, active=None) -> list:
     """Blocks of the active dofs that A(s) never couples (Kulla's decoupling statements).
 
     DERIVATION.md, "Root finding (solve.py, tracking.py)": blocks.
@@ -89,9 +93,13 @@ def decoupled_blocks(model: ImpedanceModel) -> list:
     below 1e-12 of the largest count as zero): e.g. (Omega3~, c3) for two
     opposite equal radial rods. Their determinants are scanned separately, so
     that roots of decoupled subsystems that cross do not hide each other.
+    ``active``: A on the active dofs at ``W * PATTERN_POINTS`` (shape (2, n, n)),
+    where the caller has evaluated it already.
     """
     W = model.W
-    A = np.abs(model.active(np.array([W * (0.37 + 0.91j), W * (0.11 + 2.3j)]))).max(axis=0)
+    if active is None:
+        active = model.active(W * np.array(PATTERN_POINTS))
+    A = np.abs(active).max(axis=0)
     dofs = list(model.dofs)
     link = (A + A.T) > 1e-12 * A.max()
     parent = list(range(len(dofs)))

@@ -220,7 +220,7 @@ class ImpedanceModel:
 
     # -- zero frequency ---------------------------------------------------------------
 
-    def margin_matrix(self) -> np.ndarray:
+    def margin_matrix(self, A0=None) -> np.ndarray:
         """K (impedance/DERIVATION.md, "The margin matrix K and eq. 26a"), kg m^2, shape (2, 2), from A(0).
 
         A(0) restricted to (Omega1, Omega2) after eliminating (c1, c2) (free
@@ -228,7 +228,7 @@ class ImpedanceModel:
         a spin vector tilted by (t1, t2) = (Omega1, Omega2)/W held fixed in
         the body. (Omega3~ and c3 have zero rows and columns at s = 0.)
         """
-        A0 = self.matrix(0.0)
+        A0 = self.matrix(0.0) if A0 is None else np.array(A0, dtype=complex)
         # A(0) is real (s = 0 is on the real axis); its imaginary part is round-off, which
         # grows with |A| next to a supercritical axial rod's pole: judged against |A(0)|
         if np.abs(A0.imag).max() > 1e-6 * np.abs(A0).max() or not np.all(np.isfinite(A0)):
@@ -316,7 +316,7 @@ def margin_matrix(system: System) -> np.ndarray:
     return ImpedanceModel(system).margin_matrix()
 
 
-def stability(system: System, model: ImpedanceModel | None = None) -> StabilityResult:
+def stability(system: System, model: ImpedanceModel | None = None, A0=None) -> StabilityResult:
     """Stability with internal damping: K > 0 (eq. 26-28 generalised) and no supercritical rod.
 
     Parameters
@@ -324,13 +324,15 @@ def stability(system: System, model: ImpedanceModel | None = None) -> StabilityR
     system : System
     model : ImpedanceModel, optional
         Reuse an existing model of the same system.
+    A0 : array_like, shape (6, 6), optional
+        ``model.matrix(0.0)`` where the caller has evaluated it already (with other points).
 
     Returns
     -------
     StabilityResult
     """
     model = model or ImpedanceModel(system)
-    K = model.margin_matrix()
+    K = model.margin_matrix(A0)
     margin = float(np.linalg.eigvalsh(K)[0])
     sup = model.supercritical_rods()
     return StabilityResult(stable=bool(margin > 0 and not sup), margin=margin, margin_matrix=K,

@@ -702,7 +702,10 @@ def nutation(system) -> NutationMode:
 
     DERIVATION.md, "The nutation mode on both sides of the limit": the root
     continued from the rigid composite's nutation in the elastic scale,
-    refined on the undamped det A, then continued in damping. With every rod
+    refined on the undamped det A, then continued in damping. Below the limit
+    that continuation is followed as a branch of the elastic-scale pencil
+    (``homotopy.py``; DERIVATION.md, "The nutation below the limit: the
+    homotopy as a pencil branch"), else in steps of g. With every rod
     subcritical exactly one hub mode grows (or, undamped, would grow under
     damping) beyond the limit and none below it, so the continued root is
     the nutation when it is of the expected kind (and, below the limit, has
@@ -723,7 +726,7 @@ def nutation(system) -> NutationMode:
         return _nutation(system)
 
 
-def _nutation_beyond_limit(system) -> NutationMode | None:
+def _nutation_beyond_limit(system, undamped=None, st=None, block=None) -> NutationMode | None:
     """The nutation of a craft beyond its limit with damping on every rod, without the homotopy.
 
     DERIVATION.md, "The nutation mode on both sides of the limit", energy: with
@@ -740,8 +743,8 @@ def _nutation_beyond_limit(system) -> NutationMode | None:
     W = system.spin_rate
     if not system.rods or not all(r.damping > 0 for r in system.rods):
         return None
-    undamped = ImpedanceModel(system, damping_scale=0.0)
-    st = stability(system, model=undamped)
+    undamped = undamped or ImpedanceModel(system, damping_scale=0.0)
+    st = st or stability(system, model=undamped)
     if st.margin > 0.0 or st.supercritical_rods:
         return None
     est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, W)
@@ -749,7 +752,7 @@ def _nutation_beyond_limit(system) -> NutationMode | None:
         return None
     est = complex(abs(est.real), abs(est.imag))  # (a real pair: the growing one, as the rule compares)
     damped = ImpedanceModel(system)
-    block = next(b for b in decoupled_blocks(undamped) if 0 in b)
+    block = block or next(b for b in decoupled_blocks(undamped) if 0 in b)
     D = CharacteristicFunction(damped, block=block)
     x, ok = _secant(_plain(D), est, est * (1 + 1e-6) + 1e-9j * W)
     if not ok or not np.isfinite(x) or not x.real > 1e-10 * W:
@@ -765,10 +768,82 @@ def _nutation_beyond_limit(system) -> NutationMode | None:
     return NutationMode(frequency=float(x.imag), growth_rate=float(x.real), direction=direction)
 
 
+def _nutation_below_limit(system, undamped, st, block, pencil) -> NutationMode | None:
+    """The nutation of a craft below its limit as a branch of the elastic-scale pencil (homotopy.py).
+
+    DERIVATION.md, "The nutation below the limit: the homotopy as a pencil
+    branch". Every rod subcritical, K > 0 and the rigid composite's nutation
+    on the frequency axis: the homotopy's root is the real eigenvalue branch
+    phi(omega) of the pencil (A_r, -E) from phi(omega_rigid) = 0 to 1, found
+    by Newton/interpolation steps in omega (one evaluation of A each); with
+    damping, the damped pencil's branch continued from there. Accepted under
+    the conditions :func:`_nutation` puts on the continued root (a mode with a
+    hub share >= 0.5, decaying). None where any step is ambiguous (the caller
+    then continues in g with a root solve per step).
+    """
+    from .homotopy import ElasticPencil, damped_branch, nutation_branch
+
+    W = system.spin_rate
+    if pencil is None or st.margin <= 0.0 or st.supercritical_rods:
+        return None
+    damped_any = any(r.damping > 0 for r in system.rods)
+    # damped: the undamped root only anchors the damped one (which is refined to 1e-13)
+    found = nutation_branch(pencil, rigid_nutation_root(system).imag, tol=1e-4 if damped_any else 1e-13)
+    if found is None:
+        return None
+    w_star, samples = found
+    anchor = min(samples, key=lambda x: abs(x["w"] - w_star))
+    _, v = pencil.vector(1j * anchor["w"], anchor["g"])  # (the mode at the sample next to the root)
+    if v is None or _transverse_share(v, undamped) < 0.5:
+        return None
+    if damped_any:
+        got = damped_branch(ElasticPencil(ImpedanceModel(system), block), anchor)
+        if got is None:
+            return None
+        x, v = got
+        if not (x.imag > 0 and x.real <= 1e-10 * W):
+            return None
+    else:
+        x = complex(0.0, w_star)
+    direction = "prograde" if (v[0] * np.conj(v[1])).imag > 0 else "retrograde"
+    return NutationMode(frequency=float(x.imag), growth_rate=float(x.real), direction=direction)
+
+
+def _nutation_start(system):
+    """(undamped model, stability, nutation block, pencil or None) from one batched evaluation of A.
+
+    A at s = 0 (the margin matrix), at the rigid composite's nutation j omega_r
+    (the pencil's first sample, where omega_r > 0 is on the axis) and at the
+    two points the block pattern is read at, in one call.
+    """
+    from .characteristic import PATTERN_POINTS
+    from .homotopy import ElasticPencil
+
+    W = system.spin_rate
+    undamped = ImpedanceModel(system, damping_scale=0.0)
+    s_rig = rigid_nutation_root(system)
+    on_axis = bool(s_rig.imag > 0 and abs(s_rig.real) <= 1e-12 * abs(s_rig))
+    pts = [0.0] + ([s_rig.imag * 1j] if on_axis else []) + [W * p for p in PATTERN_POINTS]
+    M = undamped.matrix(np.array(pts, dtype=complex))
+    st = stability(system, model=undamped, A0=M[0])
+    idx = np.array(undamped.dofs)
+    act = M[:, idx[:, None], idx[None, :]]
+    block = next(b for b in decoupled_blocks(undamped, act[-2:]) if 0 in b)
+    pencil = None
+    if on_axis and 1 in block:
+        pencil = ElasticPencil(undamped, block)
+        rig = undamped.matrix(pts[1], 0.0)[idx[:, None], idx[None, :]]
+        pencil.prefill(pts[1], rig, act[1])
+    return undamped, st, block, pencil
+
+
 def _nutation(system) -> NutationMode:
-    fast = _nutation_beyond_limit(system)
-    if fast is not None:
-        return fast
+    if system.rods:
+        undamped, st, block, pencil = _nutation_start(system)
+        fast = (_nutation_beyond_limit(system, undamped, st, block)
+                or _nutation_below_limit(system, undamped, st, block, pencil))
+        if fast is not None:
+            return fast
     finder = RootFinder(system)
     if not system.rods:
         return finder.solve().nutation

@@ -142,6 +142,14 @@ def check_craft(system, modes):
         assert nut.direction == (beyond if not st.stable else "prograde")
         if damped or np.linalg.det(st.margin_matrix) < 0:
             assert (nut.growth_rate > 0) == (not st.stable)
+    # the nutation alone (below the limit the pencil branch, homotopy.py; beyond it the growing
+    # mode from the quasi-static estimate; else the continuation in g) is the full solve's
+    from spinstab.impedance import nutation
+
+    alone = nutation(system)
+    assert alone.direction == nut.direction
+    a, b = complex(alone.growth_rate, alone.frequency), complex(nut.growth_rate, nut.frequency)
+    assert abs(a - b) <= 1e-12 * max(abs(b), 1e-3)
     modal = ModalModel(system, modes=modes, basis="rotating")
     mnut = modal.nutation(compare_plain=False)
     assert mnut.direction == nut.direction
@@ -208,7 +216,15 @@ def _examples():
     ("divergent_damped", battery_craft(1e-1, False, False, False, True, False, azimuths=(0.0, 180.0)))] + [
     (f"prolate_damped_{eps:g}_{tip}_{axial}_{rotor}", battery_craft(eps, tip, axial, rotor, True, False))
     for eps, tip, axial, rotor in [(1e-4, True, True, False), (1e-3, False, True, False),
-                                   (1e-5, True, False, True), (1e-2, False, False, True)]])
+                                   (1e-5, True, False, True), (1e-2, False, False, True)]] + [
+    # below the limit (nutation() follows the elastic-scale pencil's branch from the rigid
+    # nutation, homotopy.py, or continues in g where that branch is not followed), damped
+    # and undamped, from eps 1e-1 to 1e-5
+    (f"oblate_{'damped' if damped else 'undamped'}_{eps:g}_{tip}_{axial}_{rotor}",
+     battery_craft(eps, tip, axial, rotor, damped, True))
+    for eps, tip, axial, rotor, damped in [(1e-1, True, True, False, True), (1e-2, False, False, True, False),
+                                           (1e-3, True, False, True, True), (1e-4, False, True, False, False),
+                                           (1e-5, True, False, False, True)]])
 def test_nutation_alone_is_the_full_solves_nutation_to_1e12(name, system):
     from spinstab.impedance import nutation
 

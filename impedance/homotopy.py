@@ -1,0 +1,348 @@
+"""The nutation below the stability limit as a branch of the elastic-scale pencil.
+
+DERIVATION.md, "The nutation below the limit: the homotopy as a pencil branch".
+
+The nutation below the limit is, by definition, the root of the undamped
+det A continued from the rigid composite's nutation as the rods' elastic parts
+are switched on, A_g(s) = A_r(s) + g E(s) for g = 0 -> 1 (A_r the rigid
+composite, hub and rotors; E the rods' elastic impedance; poles fixed). A is
+affine in g, so one evaluation of A at s gives every g for which s is a root:
+the generalised eigenvalues of the pencil (A_r(s), -E(s)) on the nutation's
+block. On the frequency axis s = j omega these are the eigenvalues of a real
+pencil (real or conjugate pairs), and while the homotopy's root stays on the
+axis its path is the graph of one real eigenvalue branch g = phi(omega), from
+phi(omega_rigid) = 0 to phi(omega*) = 1, monotone in between (a turning
+point would be two roots meeting, where the path leaves the axis). Finding
+omega* is then a scalar root problem on a smooth function, solved by Newton's
+first step (the slope at omega_rigid by first-order perturbation) and
+secant/regula falsi steps, each one evaluation of A, instead of a continuation
+in g with a root solve per step.
+
+The branch is followed between neighbouring samples (in omega) only where it
+is unambiguous: it moves by at most a quarter of its distance to every other
+eigenvalue at both samples, and no other real eigenvalue passes it (the count
+of real eigenvalues below it is the same at both). Where that fails, midpoints
+are inserted (a few); where it still fails, or the branch is not real, not
+monotone or the path does not reach g = 1, :func:`nutation_branch` returns
+None and the caller continues in g as before (``RootFinder.nutation_root``).
+
+Damped (every root of the damped craft continued from the undamped one, as
+``RootFinder.continue_in_damping``): the damped pencil's branch at the
+undamped root, the eigenvalue nearest 1 (accepted where the damping moved it
+by at most a quarter of its distance to the other eigenvalues), followed by
+complex secant steps on phi_d(s) - 1 started with the undamped slope.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.linalg import lapack
+
+#: largest number of evaluations of A in one branch search (samples and midpoints)
+MAX_EVALUATIONS = 40
+#: midpoints inserted to resolve the branch between two samples, at most
+MAX_MIDPOINTS = 8
+
+
+class ElasticPencil:
+    """(A_r(s), A_r(s) - A(s)) on one block of the active dofs: A_r x = g (A_r - A) x <=> A_g(s) x = 0.
+
+    ``model``: an ImpedanceModel (undamped or damped); ``block``: dof numbers
+    (a block of A that decouples from the rest). ``evaluations`` counts the
+    evaluations of A (the rigid part costs nothing).
+    """
+
+    def __init__(self, model, block):
+        self.model = model
+        dofs = list(model.dofs)
+        self.pos = np.array([dofs.index(d) for d in block])
+        self.block = tuple(block)
+        self._ix = np.ix_(self.pos, self.pos)
+        self.evaluations = 0
+        self._cache = {}
+
+    def matrices(self, s):
+        """(A_r, A) on the block at one complex s (rad/s), shapes (n, n) (the last few kept)."""
+        s = complex(s)
+        if s not in self._cache:
+            self.evaluations += 1
+            self.prefill_block(s, self.model.active(s, 0.0), self.model.active(s))
+        return self._cache[s]
+
+    def evaluate(self, points):
+        """Evaluate A at several points in one call (cheaper than one call each) and keep them."""
+        pts = [complex(z) for z in points if complex(z) not in self._cache]
+        if not pts:
+            return
+        full = self.model.active(np.array(pts))
+        rig = self.model.active(np.array(pts), 0.0)
+        self.evaluations += 1
+        for z, a_r, a in zip(pts, rig, full):
+            self.prefill_block(z, a_r, a)
+
+    def prefill_block(self, s, Ar, A):
+        """Matrices on the active dofs at s (from a batch evaluated here or by the caller)."""
+        if len(self._cache) > 8:
+            self._cache.pop(next(iter(self._cache)))
+        self._cache[complex(s)] = (np.asarray(Ar)[self._ix], np.asarray(A)[self._ix])
+
+    def prefill(self, s, Ar, A):
+        """Matrices at s evaluated by the caller (with other points), on all active dofs."""
+        self.prefill_block(s, Ar, A)
+
+    def _ggev(self, s, vectors):
+        Ar, A = self.matrices(s)
+        # LAPACK's generalised eigenproblem directly (scipy.linalg.eig's checks cost 20x the
+        # solve of a 2 x 2 pencil); g = alpha / beta, beta = 0 an infinite eigenvalue
+        alpha, beta, _, vr, _, info = lapack.zggev(Ar, Ar - A, compute_vl=0, compute_vr=int(vectors))
+        if info != 0:
+            return np.zeros(0, complex), None
+        ok = np.abs(beta) > 1e-14 * np.abs(alpha)
+        return alpha[ok] / beta[ok], (vr[:, ok] if vectors else None)
+
+    def eigenvalues(self, s):
+        """The finite elastic scales g at which s is a root of det A_g on the block (1-d complex)."""
+        return self._ggev(s, False)[0]
+
+    def vector(self, s, g_near):
+        """(g, right eigenvector) of the eigenvalue nearest ``g_near``; the vector on all active dofs."""
+        g, vr = self._ggev(s, True)
+        if not g.size:
+            return np.nan, None
+        k = int(np.argmin(np.abs(g - g_near)))
+        v = np.zeros(len(self.model.dofs), dtype=complex)
+        v[self.pos] = vr[:, k]
+        return complex(g[k]), v
+
+    def rigid_slope(self, s0):
+        """d phi / ds (1/(rad/s)) at a root s0 of the rigid block (phi = 0): -(y^H A_r' x)/(y^H E x).
+
+        First-order perturbation of the pencil's eigenvalue at g = 0, x and y
+        the right and left null vectors of A_r(s0) (A_r' = A1, constant).
+        None if s0 is not a simple root of the rigid block.
+        """
+        Ar, A = self.matrices(s0)
+        u, sv, vh = np.linalg.svd(Ar)
+        if sv[-1] > 1e-9 * sv[0] or (sv.size > 1 and sv[-2] <= 1e-6 * sv[0]):
+            return None, A  # not a simple root of the rigid block
+        x, y = vh[-1].conj(), u[:, -1]
+        A1 = self.model._A1[np.ix_(np.array(self.model.dofs), np.array(self.model.dofs))][np.ix_(self.pos, self.pos)]
+        den = y.conj() @ (A - Ar) @ x
+        if not np.isfinite(den) or den == 0:
+            return None, A
+        return complex(-(y.conj() @ A1 @ x) / den), A
+
+
+def _pick(ev, predicted):
+    """Index of the eigenvalue nearest the predicted one."""
+    return int(np.argmin(np.abs(ev - predicted)))
+
+
+def _others(ev, k):
+    return np.delete(ev, k)
+
+
+def _sample(w, ev, k):
+    """A branch sample: omega, the chosen eigenvalue, the others' distance to it and how many lie below."""
+    g = ev[k]
+    o = _others(ev, k)
+    real = np.abs(o.imag) <= 1e-9 * (1 + np.abs(o))
+    return dict(w=w, g=g, ev=ev, k=k, sep=float(np.min(np.abs(o - g))) if o.size else np.inf,
+                below=int(np.sum(real & (o.real < g.real))))
+
+
+def _links(a, b):
+    """Whether the branch is followed unambiguously from sample a to sample b (see :func:`_sample`).
+
+    It moves by at most a quarter of its distance to every other eigenvalue at
+    both samples, and as many real eigenvalues lie below it at both.
+    """
+    return abs(b["g"] - a["g"]) <= 0.25 * min(a["sep"], b["sep"]) and a["below"] == b["below"]
+
+
+def _inverse_interpolation(samples, w0, dphi, level=1.0):
+    """omega at phi = level from omega(phi) interpolated through the (up to 4) samples nearest it.
+
+    With the rigid sample (phi = 0) alone: Newton's step with d phi / d omega
+    = dphi there; with it and one other: the quadratic with that slope at
+    phi = 0 (Hermite).
+    """
+    pts = sorted(samples, key=lambda x: abs(x["g"].real - level))
+    phis, ws = [], []
+    for x in pts:  # distinct nodes (the last iterates can agree to round-off)
+        if all(abs(x["g"].real - p) > 1e-12 for p in phis):
+            phis.append(x["g"].real)
+            ws.append(x["w"])
+        if len(phis) == 4:
+            break
+    phis, ws = np.array(phis), np.array(ws)
+    if phis.size == 2 and np.any(phis == 0.0):
+        k = int(np.argmax(phis != 0.0))
+        c = (ws[k] - w0 - phis[k] / dphi) / phis[k] ** 2
+        return float(w0 + level / dphi + c * level ** 2)
+    if phis.size == 1:
+        return float(ws[0] + (level - phis[0]) / dphi)
+    # Neville's scheme at phi = level
+    p = ws.astype(float).copy()
+    n = p.size
+    for m in range(1, n):
+        for i in range(n - m):
+            p[i] = ((level - phis[i + m]) * p[i] - (level - phis[i]) * p[i + 1]) / (phis[i] - phis[i + m])
+    return float(p[0])
+
+
+def nutation_branch(pencil: ElasticPencil, w0: float, tol: float = 1e-13):
+    """omega* (rad/s) with phi(omega*) = 1 on the real branch through (w0, 0), or None.
+
+    ``pencil`` on the undamped model; ``w0`` the rigid composite's nutation
+    frequency (> 0, body frame). Returns (omega*, samples) or None where the
+    branch cannot be followed unambiguously (see the module docstring).
+
+    March: from the sample with the largest phi < 1 (the front) towards the
+    level min(1, phi_front + step) (step 1 at first: straight for the root),
+    omega predicted by inverse interpolation; a sample that does not link to
+    the front (:func:`_links`) or does not advance is discarded and the step
+    halved (doubled again after a success). Once a sample passes phi = 1 the
+    bracket is refined by inverse interpolation, every new sample linked to
+    both ends of its bracket, to ``tol`` (relative, in omega).
+    """
+    slope, _ = pencil.rigid_slope(1j * w0)
+    if slope is None:
+        return None
+    dphi = (1j * slope)  # d phi / d omega = j d phi / ds
+    if not np.isfinite(dphi) or abs(dphi.imag) > 1e-6 * abs(dphi) or dphi.real == 0:
+        return None
+    dphi = dphi.real
+    ev0 = pencil.eigenvalues(1j * w0)
+    k0 = _pick(ev0, 0.0)
+    if abs(ev0[k0]) > 1e-8:
+        return None
+    samples = [_sample(w0, ev0, k0)]
+    samples[0]["g"] = 0.0 + 0j  # (exactly, by construction)
+
+    def sample(w, predicted):
+        if not (w > 0) or not np.isfinite(w) or pencil.evaluations >= MAX_EVALUATIONS:
+            return None
+        ev = pencil.eigenvalues(1j * w)
+        if not ev.size:
+            return None
+        x = _sample(w, ev, _pick(ev, predicted))
+        if abs(x["g"].imag) > 1e-9 * (1 + abs(x["g"])):
+            return None  # the branch is not real here: the path left the axis
+        return x
+
+    def phi(x):
+        return x["g"].real
+
+    front, hi, step = samples[0], None, 1.0
+    while True:
+        best = min(samples, key=lambda x: abs(phi(x) - 1.0))
+        w1 = _inverse_interpolation(samples, w0, dphi, 1.0)
+        if best is not samples[0] and (abs(w1 - best["w"]) <= tol * best["w"] or abs(phi(best) - 1.0) <= 1e-15):
+            w = best["w"]  # the next correction is below the tolerance
+            break
+        second = min((abs(x["w"] - best["w"]) for x in samples if x is not best), default=np.inf)
+        if abs(w1 - best["w"]) <= 1e-9 * best["w"] and second <= 1e-4 * best["w"]:
+            # interpolation through nodes this close to the root: its error (the product of
+            # the nodes' distances, ~ 1e-13 relative and less) is below the tolerance
+            w = w1
+            break
+        if pencil.evaluations >= MAX_EVALUATIONS or step < 1e-3:
+            return None
+        if hi is None:  # march towards phi = 1 from the front
+            level = min(1.0, phi(front) + step)
+            w = w1 if level == 1.0 else _inverse_interpolation(samples, w0, dphi, level)
+            cap = 0.9 * front["w"]  # at most 90% of the front's frequency in one step
+            w = float(np.clip(w, front["w"] - cap, front["w"] + cap))
+        else:  # refine the bracket (front, hi)
+            level = 1.0
+            a, b = sorted((front["w"], hi["w"]))
+            w = w1 if a < w1 < b else 0.5 * (a + b)
+        x = sample(w, level)
+        if x is None:
+            if not (w > 0) or pencil.evaluations >= MAX_EVALUATIONS or hi is not None:
+                return None
+            step /= 2
+            continue
+        direction = np.sign(front["w"] - w0) if front is not samples[0] else np.sign(dphi)
+        if hi is None:
+            ok = phi(x) > phi(front) and np.sign(x["w"] - front["w"]) == direction and _links(front, x)
+            if not ok:
+                step /= 2
+                continue
+            step = min(1.0, 2 * step)
+        elif not (_links(front, x) and _links(x, hi) and phi(front) <= phi(x) <= phi(hi)):
+            return None
+        samples.append(x)
+        if phi(x) >= 1.0:
+            hi = x
+        else:
+            front = x
+    return w, samples
+
+
+def damped_branch(pencil_d: ElasticPencil, anchor: dict, tol: float = 1e-13):
+    """The damped root continued from the undamped branch, or None.
+
+    ``anchor``: a sample of the undamped branch next to its root (dict with
+    ``w``, ``g``, ``ev``, ``k`` as in :func:`nutation_branch`'s samples);
+    at the anchor's s the damped pencil's eigenvalue nearest the undamped one is
+    the continued branch when the damping moved it by at most a quarter of its
+    distance to the other eigenvalues (damped and undamped); from there secant
+    steps on phi_d(s) - 1 (the first from the anchor and a point 1e-6 |s|
+    beside it, evaluated together), each iterate's branch linked to the last
+    one by the same rule. Returns (s, eigenvector on
+    the active dofs) with s the damped root (rad/s, complex), or None.
+    """
+    s_a = 1j * anchor["w"]
+    # the anchor and a point 1e-6 |s| beside it in one evaluation: the first secant step
+    # then has the damped slope (to ~1e-6), not the undamped one (off by ~ the damping)
+    h = 1e-6 * abs(s_a)
+    pencil_d.evaluate([s_a, s_a + h])
+    ev = pencil_d.eigenvalues(s_a)
+    if not ev.size:
+        return None
+    k = _pick(ev, anchor["g"])
+    g = ev[k]
+    o = np.concatenate([_others(ev, k) - g, _others(anchor["ev"], anchor["k"]) - anchor["g"]])
+    if o.size and abs(g - anchor["g"]) > 0.25 * np.min(np.abs(o)):
+        return None
+    ev = pencil_d.eigenvalues(s_a + h)
+    if not ev.size:
+        return None
+    k = _pick(ev, g)
+    g2 = ev[k]
+    o = _others(ev, k)
+    if o.size and abs(g2 - g) > 0.25 * np.min(np.abs(o - g2)):
+        return None
+    z_prev, f_prev, z, f = s_a, g - 1.0, s_a + h, g2 - 1.0
+    if f == f_prev:
+        return None
+    z_prev, f_prev, z = z, f, z - f * (z - z_prev) / (f - f_prev)
+    last = g2
+    for _ in range(MAX_EVALUATIONS):
+        ev = pencil_d.eigenvalues(z)
+        if not ev.size:
+            return None
+        k = _pick(ev, last)
+        gz = ev[k]
+        o = _others(ev, k)
+        if o.size and abs(gz - last) > 0.25 * np.min(np.abs(o - gz)):
+            return None
+        f = gz - 1.0
+        last = gz
+        if abs(f) <= 1e-15:
+            break
+        z_new = z - f * (z - z_prev) / (f - f_prev) if f != f_prev else z
+        if abs(z_new - z) <= tol * abs(z):
+            break
+        if abs(z_new - z) <= 1e-9 * abs(z) and abs(z - z_prev) <= 1e-4 * abs(z):
+            # the secant's next error ~ the product of the last two corrections / |z|:
+            # below 1e-13 |z| without evaluating there (the mode's vector from z)
+            _, v = pencil_d.vector(z, gz)
+            return (z_new, v) if v is not None else None
+        z_prev, f_prev, z = z, f, z_new
+    else:
+        return None
+    _, v = pencil_d.vector(z, 1.0)
+    return (z, v) if v is not None else None
