@@ -82,7 +82,7 @@ class ElasticPencil:
 
     def prefill_block(self, s, Ar, A):
         """Matrices on the active dofs at s (from a batch evaluated here or by the caller)."""
-        if len(self._cache) > 8:
+        if len(self._cache) > 16:
             self._cache.pop(next(iter(self._cache)))
         self._cache[complex(s)] = (np.asarray(Ar)[self._ix], np.asarray(A)[self._ix])
 
@@ -91,14 +91,22 @@ class ElasticPencil:
         self.prefill_block(s, Ar, A)
 
     def _ggev(self, s, vectors):
+        """(finite eigenvalues, right eigenvectors or None) at s, kept with the matrices."""
+        key = (complex(s), "ggev")
+        if key in self._cache:
+            return self._cache[key]
         Ar, A = self.matrices(s)
         # LAPACK's generalised eigenproblem directly (scipy.linalg.eig's checks cost 20x the
-        # solve of a 2 x 2 pencil); g = alpha / beta, beta = 0 an infinite eigenvalue
-        alpha, beta, _, vr, _, info = lapack.zggev(Ar, Ar - A, compute_vl=0, compute_vr=int(vectors))
+        # solve of a 2 x 2 pencil); g = alpha / beta, beta = 0 an infinite eigenvalue. The
+        # vectors are computed with the values (they cost little more and are often wanted)
+        alpha, beta, _, vr, _, info = lapack.zggev(Ar, Ar - A, compute_vl=0, compute_vr=1)
         if info != 0:
-            return np.zeros(0, complex), None
-        ok = np.abs(beta) > 1e-14 * np.abs(alpha)
-        return alpha[ok] / beta[ok], (vr[:, ok] if vectors else None)
+            out = (np.zeros(0, complex), None)
+        else:
+            ok = np.abs(beta) > 1e-14 * np.abs(alpha)
+            out = (alpha[ok] / beta[ok], vr[:, ok])
+        self._cache[key] = out
+        return out
 
     def eigenvalues(self, s):
         """The finite elastic scales g at which s is a root of det A_g on the block (1-d complex)."""
