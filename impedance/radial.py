@@ -52,6 +52,15 @@ ROUNDOFF_FLOOR = 1e-11
 #: factorisation of the rod operator instead of one LU per point.
 SCHUR_MIN_POINTS = 48
 
+#: Largest |s/W| evaluated by the modal expansion of an undamped rod (beyond, the solves as
+#: before): up to 32 it agrees with one LU per point to 2e-13 - 5e-12 off the poles and to
+#: 2e-10 at 1e-4 from a pole (tests/test_impedance_rod_solvers.py); at |s/W| ~ 100-400 next to the poles of a stiff rod (eps = 2) the two
+#: differed by up to 5e-8, and which of them is the better was not settled.
+MODAL_MAX_P = 32.0
+
+#: Modal expansions of undamped rods: (eps, rho, beta, n) -> (lambda, residues) or None.
+_MODAL: dict = {}
+
 #: Verified coefficient counts shared between solvers: (rho, beta, tau W, plane shift,
 #: |s/W| bound) -> [(eps, n), ...].
 _VERIFIED: dict = {}
@@ -321,6 +330,8 @@ class RadialRodSolver:
         p = np.asarray(p, dtype=complex)
         flat = p.reshape(-1)
         out = np.empty((flat.size, 8), dtype=complex)
+        if self.tau_w == 0.0 and flat.size and self._z_modal(flat, out):
+            return out.reshape(p.shape + (8,))
         both = self._solve_both(flat)
         for plane, shift in ((0, 1.0), (1, 0.0)):
             a, n = both[plane] if both else self._solve(flat, shift)
@@ -331,6 +342,106 @@ class RadialRodSolver:
             out[:, 4 * plane + 2] = a[:, :, 0] @ g[1]
             out[:, 4 * plane + 3] = a[:, :, 1] @ g[1]
         return out.reshape(p.shape + (8,))
+
+    def _z_modal(self, flat, out) -> bool:
+        """Z1..Z8 of an undamped rod from its modal expansion (in place; False: not used).
+
+        DERIVATION.md, "Root finding (solve.py, tracking.py)": radial rods, the modal expansion.
+        Undamped, L(c) = M + c R with M = eps P + Q and c = p^2 - shift (both planes),
+        so <f, L^-1 F> = sum_k r_k / (1 + c lambda_k) with B = M^-1 R = V diag(lambda) V^-1
+        and r_k = (g V)_k (V^-1 M^-1 F)_k: O(n) per point once B is decomposed (one
+        eigendecomposition per (eps, rho, beta, n), :meth:`_modal`), instead of one LU
+        (O(n^3)) or one back substitution (O(n^2)) per point. False (the solves as
+        before) where the expansion is unavailable, a point sits on a pole (the LU
+        path then reports it) or |s/W| exceeds :data:`MODAL_MAX_P`.
+        """
+        pmax = float(np.abs(flat).max())
+        if not pmax <= MODAL_MAX_P:
+            return False
+        pmax = 2.0 ** np.ceil(np.log2(pmax)) if pmax > 0 else 0.0
+        ns = [self.coefficients_needed(pmax, 1.0), self.coefficients_needed(pmax, 0.0)]
+        modal = [self._modal(n) for n in ns]
+        if any(m is None for m in modal):
+            return False
+        for plane, ((lam, res), shift) in enumerate(zip(modal, (1.0, 0.0))):
+            c = flat * flat - shift
+            with np.errstate(divide="ignore", invalid="ignore"):
+                z = (1.0 / (1.0 + c[:, None] * lam[None, :])) @ res
+            if not np.all(np.isfinite(z)):
+                return False
+            # c real (s on the imaginary or the real axis): L is real and so is Z; the
+            # complex eigenpairs' terms leave round-off in Im Z, dropped (the LU path solves
+            # these in real arithmetic)
+            real = c.imag == 0
+            z[real] = z[real].real
+            out[:, 4 * plane:4 * plane + 4] = z
+        return True
+
+    def _modal_poles(self, n):
+        """Meridian decoupled frequencies omega / W of the modal expansion with n coefficients
+        (ascending; None where the rod is damped or the expansion is unavailable).
+
+        Meridian plane c = p^2 = -(omega/W)^2, so 1 + c lambda_k = 0 at (omega/W)^2 = 1/lambda_k.
+        """
+        if self.tau_w != 0.0:
+            return None
+        modal = self._modal(n)
+        if modal is None:
+            return None
+        lam = modal[0]
+        real = (np.abs(lam.imag) <= 1e-12 * np.abs(lam)) & (lam.real > 0)
+        return np.sort(1.0 / np.sqrt(lam[real].real))
+
+    def _modal(self, n):
+        """(lambda (n,), residues (n, 4)) of the undamped rod with n coefficients, or None.
+
+        Residue columns in the order of Z's plane block: <y*>, <y**>, <(rho+x) y*>,
+        <(rho+x) y**>. The eigenvalues of B = M^-1 R carry an absolute error
+        ~ 1e-16 |B| kappa, large relative to the small lambda_k of the high modes
+        (5e-11 in the poles of SciSpin-1's booms at 0.3 rad/s); each is refined by the
+        two-sided Rayleigh quotient of the pencil, lambda_k = (z_k R x_k) / (z_k M x_k)
+        with x_k = V e_k and z_k = e_k^T V^-1 M^-1 (M and R used as they are, B not
+        formed): the poles then equal the Halley-refined decoupled frequencies to
+        ~1e-15. Cached per (eps, rho, beta, n) across solvers (the damped and undamped
+        models of an undamped system build equal solvers). None where the expansion
+        does not reproduce the LU solve to 1e-13 (relative to |Z|) at p = 0.5 j and
+        2 j, or the eigendecomposition fails.
+        """
+        key = (self.epsilon, self.rho, self.beta, n)
+        hit = _MODAL.get(key, False)
+        if hit is not False:
+            return hit
+        P, Q, R, rhs, g = self._operators(n)
+        result = None
+        try:
+            M = self.epsilon * P + Q
+            X = np.linalg.solve(M, np.hstack([R, rhs]))
+            lam, V = np.linalg.eig(X[:, :n])
+            Vi = np.linalg.inv(V)
+            Zr = np.linalg.solve(M.T, Vi.T).T          # rows z_k = e_k^T V^-1 M^-1
+            lam = np.sum(Zr * (R @ V).T, axis=1) / np.sum(Zr * (M @ V).T, axis=1)
+            right = Vi @ X[:, n:]                      # (n, 2): V^-1 M^-1 F
+            left = g @ V                               # (2 functionals, n)
+            res = np.stack([left[0] * right[:, 0], left[0] * right[:, 1],
+                            left[1] * right[:, 0], left[1] * right[:, 1]], axis=1)
+            test = np.array([0.5j, 2.0j])
+            ok = bool(np.all(np.isfinite(res)) and np.all(np.isfinite(lam)))
+            for shift in (1.0, 0.0):
+                if not ok:
+                    break
+                c = test * test - shift
+                zm = (1.0 / (1.0 + c[:, None] * lam[None, :])) @ res
+                a = self._solve_n(n, test, shift)[0]
+                zl = np.stack([a[:, :, 0] @ g[0], a[:, :, 1] @ g[0], a[:, :, 0] @ g[1], a[:, :, 1] @ g[1]], axis=1)
+                ok = bool(np.all(np.abs(zm - zl) <= 1e-13 * np.abs(zl).max(axis=1, keepdims=True)))
+            if ok:
+                result = (lam, res)
+        except (np.linalg.LinAlgError, NumericalError):
+            result = None
+        if len(_MODAL) > 256:
+            _MODAL.clear()
+        _MODAL[key] = result
+        return result
 
     def deflections(self, p, x, plane: str = "equatorial") -> np.ndarray:
         """Normalised deflections (y*, y**) at points x in [0, 1], shape (len(x), 2).
@@ -448,10 +559,16 @@ class RadialRodSolver:
         if est.size == 0 or not np.all(np.isfinite(mer_est) & (mer_est > 0)):
             return self.decoupled(plane, est.size)
         n = self.coefficients_needed(2.0 ** np.ceil(np.log2(mer_est.max() * 1.1)), 0.0)
-        A, R = self._meridian_pencil(n)
-        u, b = self._generic_vectors(n)
-        mer = np.sqrt(np.array([self._meridian_zero(A, R, u, b, x * x / self.epsilon) for x in mer_est])
-                      * self.epsilon)
+        poles = self._modal_poles(n)
+        if poles is not None and poles.size:
+            # undamped: the expansion's poles (Rayleigh-refined, equal to Halley's to ~1e-15),
+            # the nearest to each estimate
+            mer = poles[np.argmin(np.abs(poles[None, :] - mer_est[:, None]), axis=1)]
+        else:
+            A, R = self._meridian_pencil(n)
+            u, b = self._generic_vectors(n)
+            mer = np.sqrt(np.array([self._meridian_zero(A, R, u, b, x * x / self.epsilon) for x in mer_est])
+                          * self.epsilon)
         if not (np.all(np.abs(mer / mer_est - 1.0) <= 0.2) and np.all(np.diff(mer) > 1e-9 * mer[1:])):
             return self.decoupled(plane, est.size)
         return mer if plane == "meridian" else np.sqrt(mer ** 2 - 1.0)
@@ -603,6 +720,15 @@ class RadialRodSolver:
         shift = np.array([{"equatorial": 1.0, "meridian": 0.0}[pl] for pl in planes])
         pmax = 2.0 ** np.ceil(np.log2(max(np.abs(x1).max(), 1e-3)))
         n = max(self.coefficients_needed(pmax, sh) for sh in set(shift.tolist()))
+        poles = self._modal_poles(n)
+        if poles is not None and poles.size and not np.any(x1.real):
+            # undamped (the poles on the imaginary axis): the expansion's poles, nearest to
+            # each estimate in its plane (omega_eq^2 = omega_mer^2 - W^2), no iteration
+            w = np.sqrt(np.maximum(poles[None, :] ** 2 - shift[:, None], 0.0))
+            k = np.argmin(np.abs(w - np.abs(x1.imag)[:, None]), axis=1)
+            out = 1j * np.sign(np.where(x1.imag == 0, 1.0, x1.imag)) * w[np.arange(x1.size), k]
+            # the secant's answer to ~1e-13: it converges to the pole next to a close estimate
+            return out, np.abs(out - x1) <= 0.25 * np.abs(x1)
         P, Q, R, _, _ = self._operators(n)
         u, b = self._generic_vectors(n)
 

@@ -179,6 +179,8 @@ def test_schur_batch_solution_equals_one_lu_per_point(eps, rho, beta, monkeypatc
 
     p = np.concatenate([1j * np.linspace(0.01, 6.0, 200), np.linspace(0.01, 6.0, 50), [0.3 + 0.4j]])
     solver = RadialRodSolver(eps, rho, beta)
+    # (the Schur path is the fallback of the undamped modal expansion: tested without it)
+    monkeypatch.setattr(radial.RadialRodSolver, "_modal", lambda self, n: None)
     # complex batch (complex Schur form), and the imaginary and real axes alone (c real:
     # the real Schur form, real arithmetic)
     batched = np.concatenate([solver.z_integrals(p), solver.z_integrals(p[:200]), solver.z_integrals(p[200:250])])
@@ -287,3 +289,69 @@ def test_damped_pole_from_the_first_order_estimate_equals_the_damping_continuati
     stepped = RadialRodSolver(eps, rho, beta, tau_w)
     ref = [stepped.damped_pole(w, pl) for pl, w in planes]
     np.testing.assert_allclose(fast, ref, rtol=1e-13)
+
+
+def _lu_only(monkeypatch):
+    """The per-point LU path of z_integrals (no modal expansion, no Schur batches)."""
+    import spinstab.impedance.radial as radial
+
+    monkeypatch.setattr(radial.RadialRodSolver, "_modal", lambda self, n: None)
+    monkeypatch.setattr(radial, "SCHUR_MIN_POINTS", 10 ** 9)
+
+
+@pytest.mark.parametrize("eps,rho,beta", [(0.0853, 0.16, 0.16), (1e-3, 0.1, 0.0), (2.0, 0.0, 1.5),
+                                          (2.5e-4 / 0.09, 0.05, 0.3)])
+def test_modal_expansion_of_the_undamped_rod_equals_one_lu_per_point(eps, rho, beta, monkeypatch):
+    # self-consistency: Z from sum_k r_k / (1 + c lambda_k) (one eigendecomposition of M^-1 R,
+    # the eigenvalues Rayleigh-refined) against one LU of M + c R per point, on and off the
+    # imaginary axis and at 1e-4 and 1e-7 (relative) from every pole in |s/W| <= 32 (the last
+    # rod: SciSpin-1's 20 m boom at 0.3 rad/s)
+    from spinstab.impedance.radial import MODAL_MAX_P
+
+    solver = RadialRodSolver(eps, rho, beta)
+    poles = np.concatenate([solver.decoupled(plane, 6) for plane in ("meridian", "equatorial")])
+    poles = poles[poles < 0.9 * MODAL_MAX_P]
+    generic = np.concatenate([1j * np.linspace(0.01, 6.0, 40), np.linspace(0.01, 6.0, 5), [0.3 + 0.4j, 2.0 + 9.0j]])
+    near4, near7 = 1j * poles * (1 + 1e-4), 1j * poles * (1 - 1e-7)
+    p = np.concatenate([generic, near4, near7])
+    modal = np.concatenate([solver.z_integrals(p[k:k + 1]) for k in range(p.size)])
+    assert solver._modal(solver.coefficients_needed(2.0, 0.0)) is not None  # the expansion is used
+    _lu_only(monkeypatch)
+    lu = np.concatenate([RadialRodSolver(eps, rho, beta).z_integrals(p[k:k + 1]) for k in range(p.size)])
+    rel = np.abs(modal - lu).max(axis=1) / np.abs(lu).max(axis=1)
+    g, n4 = generic.size, near4.size
+    # measured: generic max 1.8e-13 - 5e-12 (medians 4e-15 - 8e-14); 1e-4 from a pole up to
+    # 2.1e-10 (the highest poles below |s/W| = 32), 1e-7 up to 1.4e-7 (there one LU per point
+    # loses ~1e-16 / 1e-7 relative itself; the Schur path's agreement was 1.4e-12 off the poles)
+    assert rel[:g].max() < 2e-11
+    assert np.median(rel[:g]) < 3e-13
+    assert rel[g:g + n4].max() < 1e-9
+    assert rel[g + n4:].max() < 1e-6
+
+
+@pytest.mark.parametrize("eps,rho,beta", [(0.0853, 0.16, 0.16), (2.0, 0.0, 1.5), (2.5e-4 / 0.09, 0.05, 0.3)])
+def test_modal_poles_equal_the_halley_refined_decoupled_frequencies(eps, rho, beta):
+    # the expansion's poles (eigenvalues of M^-1 R refined by the pencil's two-sided Rayleigh
+    # quotient) against the decoupled frequencies of the eigensolver + Halley path (measured:
+    # <= 6e-16; the raw eigenvalues alone were 5e-11 off on the wire boom)
+    solver = RadialRodSolver(eps, rho, beta)
+    ref = solver.decoupled("meridian", 8)
+    n = solver.coefficients_needed(2.0 ** np.ceil(np.log2(ref.max() * 1.1)), 0.0)
+    np.testing.assert_allclose(solver._modal_poles(n)[:8], ref, rtol=1e-14)
+
+
+def test_undamped_pole_following_equals_the_secant_refinement(monkeypatch):
+    # the sweep's pole following of an undamped rod (decoupled_near, refine_poles) from the
+    # expansion's poles equals the iterative paths (Halley, secant on the reciprocal response)
+    solver = RadialRodSolver(0.0853, 0.16, 0.16)
+    planes = [pl for pl in ("meridian", "equatorial") for _ in range(3)]
+    est = np.concatenate([solver.decoupled(pl, 3) for pl in ("meridian", "equatorial")]) * (1 + 1e-6)
+    near = [solver.decoupled_near(est[:3], "meridian"), solver.decoupled_near(est[3:], "equatorial")]
+    p, ok = solver.refine_poles(1j * est, planes)
+    monkeypatch.setattr(RadialRodSolver, "_modal_poles", lambda self, n: None)
+    other = RadialRodSolver(0.0853, 0.16, 0.16)
+    np.testing.assert_allclose(near[0], other.decoupled_near(est[:3], "meridian"), rtol=1e-14)
+    np.testing.assert_allclose(near[1], other.decoupled_near(est[3:], "equatorial"), rtol=1e-14)
+    p2, ok2 = other.refine_poles(1j * est, planes)
+    assert ok.all() and ok2.all()
+    np.testing.assert_allclose(p, p2, rtol=1e-14)
