@@ -79,6 +79,31 @@ def _band(max_frequency, who):
     return w
 
 
+def _would_grow(system, undamped, s) -> np.ndarray:
+    """Whether undamped roots s would grow under a small damping on every rod (bool array).
+
+    First-order perturbation of each root by a retardation time tau = 1e-6/W on
+    every rod: ds = -(y^H dA v)/(y^H A'(s) v) with v, y the null vectors of the
+    undamped A(s). Re ds > 0 marks a mode of negative energy (Krein signature):
+    the nutation beyond the limit or a supercritical rod's mode
+    (DERIVATION.md, "The nutation mode on both sides of the limit").
+    """
+    s = np.atleast_1d(np.asarray(s, dtype=complex))
+    if s.size == 0 or not system.rods:
+        return np.zeros(s.size, dtype=bool)
+    W = system.spin_rate
+    tau = 1e-6 / W
+    test = ImpedanceModel(replace(system, rods=tuple(replace(r, damping=tau) for r in system.rods)))
+    A = undamped.active(s)
+    u, _, vh = np.linalg.svd(A)
+    v, y = vh[:, -1, :].conj(), u[:, :, -1].conj()
+    h = 1e-6 * np.maximum(np.abs(s), 1e-3 * W)
+    dA = (undamped.active(s + h) - undamped.active(s - h)) / (2 * h)[:, None, None]
+    dT = test.active(s) - A
+    ds = -np.einsum("ri,rij,rj->r", y, dT, v) / np.einsum("ri,rij,rj->r", y, dA, v)
+    return ds.real > 1e-3 * tau * np.maximum(np.abs(s), 1e-3 * W) ** 2
+
+
 class RootFinder:
     """Roots of D(s) for one system; see the module docstring."""
 
@@ -562,25 +587,9 @@ class RootFinder:
     def would_grow(self, s) -> np.ndarray:
         """Whether undamped roots s would grow under a small damping on every rod (bool array).
 
-        First-order perturbation of each root by a retardation time tau = 1e-6/W on
-        every rod: ds = -(y^H dA v)/(y^H A'(s) v) with v, y the null vectors of the
-        undamped A(s). Re ds > 0 marks a mode of negative energy (Krein signature):
-        the nutation beyond the limit or a supercritical rod's mode
-        (DERIVATION.md, "The nutation mode on both sides of the limit").
+        :func:`_would_grow` with this finder's undamped model.
         """
-        s = np.atleast_1d(np.asarray(s, dtype=complex))
-        if s.size == 0 or not self.system.rods:
-            return np.zeros(s.size, dtype=bool)
-        tau = 1e-6 / self.W
-        test = ImpedanceModel(replace(self.system, rods=tuple(replace(r, damping=tau) for r in self.system.rods)))
-        A = self.undamped.active(s)
-        u, _, vh = np.linalg.svd(A)
-        v, y = vh[:, -1, :].conj(), u[:, :, -1].conj()
-        h = 1e-6 * np.maximum(np.abs(s), 1e-3 * self.W)
-        dA = (self.undamped.active(s + h) - self.undamped.active(s - h)) / (2 * h)[:, None, None]
-        dT = test.active(s) - A
-        ds = -np.einsum("ri,rij,rj->r", y, dT, v) / np.einsum("ri,rij,rj->r", y, dA, v)
-        return ds.real > 1e-3 * tau * np.maximum(np.abs(s), 1e-3 * self.W) ** 2
+        return _would_grow(self.system, self.undamped, s)
 
     def _shares(self, s):
         """Transverse hub share of the (undamped) modes at roots s (as :func:`hub_null_vector`)."""
@@ -727,21 +736,27 @@ def nutation(system) -> NutationMode:
 
 
 def _nutation_beyond_limit(system, undamped=None, st=None, block=None) -> NutationMode | None:
-    """The nutation of a craft beyond its limit with damping on every rod, without the homotopy.
+    """The nutation of a craft beyond its limit, damped on every rod or undamped, without the homotopy.
 
     DERIVATION.md, "The nutation mode on both sides of the limit", energy: with
     damping on every rod, every rod subcritical and K not positive definite,
     exactly one mode grows (a conjugate pair or a real root) and the
     identification rule names it (the growing candidates, nearest the
-    quasi-static estimate: here the only one). So a root found from the
-    quasi-static estimate by secant iterations on the damped determinant of the
-    nutation's block is the nutation when it grows and its mode has a clear
+    quasi-static estimate: here the only one). Undamped, that mode is the one
+    of negative energy (it would grow under a small damping on every rod,
+    :func:`_would_grow`; a real root grows in any case), and it is again the
+    only one. So a root found from the quasi-static estimate by secant
+    iterations on the (damped or undamped) determinant of the nutation's block
+    is the nutation when it grows (or would grow) and its mode has a clear
     transverse hub share (>= 0.1, twice the rule's candidate threshold; near
-    the threshold the full rule decides). None where any of this does not hold
-    (the caller then continues from the rigid body or solves in full).
+    the threshold the full rule decides). None where any of this does not hold,
+    or where only some rods are damped (the caller then continues from the
+    rigid body or solves in full).
     """
     W = system.spin_rate
-    if not system.rods or not all(r.damping > 0 for r in system.rods):
+    damped_all = bool(system.rods) and all(r.damping > 0 for r in system.rods)
+    undamped_all = bool(system.rods) and all(r.damping == 0 for r in system.rods)
+    if not (damped_all or undamped_all):
         return None
     undamped = undamped or ImpedanceModel(system, damping_scale=0.0)
     st = st or stability(system, model=undamped)
@@ -751,17 +766,29 @@ def _nutation_beyond_limit(system, undamped=None, st=None, block=None) -> Nutati
     if not np.isfinite(est) or abs(est) <= 1e-9 * W:
         return None
     est = complex(abs(est.real), abs(est.imag))  # (a real pair: the growing one, as the rule compares)
-    damped = ImpedanceModel(system)
+    model = ImpedanceModel(system) if damped_all else undamped
     block = block or next(b for b in decoupled_blocks(undamped) if 0 in b)
-    D = CharacteristicFunction(damped, block=block)
+    D = CharacteristicFunction(model, block=block)
     x, ok = _secant(_plain(D), est, est * (1 + 1e-6) + 1e-9j * W)
-    if not ok or not np.isfinite(x) or not x.real > 1e-10 * W:
+    if not ok or not np.isfinite(x):
         return None
     x = complex(x.real, abs(x.imag))
-    v, share = hub_null_vector(x, damped)
+    real = abs(x.imag) <= 1e-9 * abs(x)
+    if damped_all:
+        grows = x.real > 1e-10 * W
+    elif real:
+        grows = x.real > 0
+    else:
+        # undamped: on the frequency axis (to round-off of the complex secant), of negative energy
+        if abs(x.real) <= 1e-12 * abs(x):
+            x = complex(0.0, x.imag)
+        grows = bool(_would_grow(system, undamped, x)[0])
+    if not grows:
+        return None
+    v, share = hub_null_vector(x, model)
     if share < 2 * _nut.MIN_SHARE:
         return None
-    if abs(x.imag) <= 1e-9 * abs(x):
+    if real:
         direction, x = "divergent", complex(x.real, 0.0)  # a real root (the full solve's is exactly real)
     else:
         direction = "prograde" if (v[0] * np.conj(v[1])).imag > 0 else "retrograde"
@@ -844,6 +871,9 @@ def _nutation(system) -> NutationMode:
                 or _nutation_below_limit(system, undamped, st, block, pencil))
         if fast is not None:
             return fast
+        if st.supercritical_rods:
+            # the full solve decides (the continued root is never taken with a supercritical rod)
+            return natural_frequencies(system).nutation
     finder = RootFinder(system)
     if not system.rods:
         return finder.solve().nutation

@@ -213,7 +213,11 @@ def _examples():
     # quasi-static estimate): the six-rod benchmark craft, a divergent unsymmetric craft, prolate
     # battery crafts from eps 1e-1 to 1e-5 with tip masses, an axial rod or a rotor
     ("six_rod", _six_rod()),
-    ("divergent_damped", battery_craft(1e-1, False, False, False, True, False, azimuths=(0.0, 180.0)))] + [
+    ("divergent_damped", battery_craft(1e-1, False, False, False, True, False, azimuths=(0.0, 180.0))),
+    # the same undamped (the one mode of negative energy from the quasi-static estimate)
+    ("divergent_undamped", battery_craft(1e-1, False, False, False, False, False, azimuths=(0.0, 180.0)))] + [
+    (f"prolate_undamped_{eps:g}_{tip}_{axial}_{rotor}", battery_craft(eps, tip, axial, rotor, False, False))
+    for eps, tip, axial, rotor in [(1e-2, True, True, False), (1e-4, False, False, True)]] + [
     (f"prolate_damped_{eps:g}_{tip}_{axial}_{rotor}", battery_craft(eps, tip, axial, rotor, True, False))
     for eps, tip, axial, rotor in [(1e-4, True, True, False), (1e-3, False, True, False),
                                    (1e-5, True, False, True), (1e-2, False, False, True)]] + [
