@@ -289,6 +289,18 @@ def nutation_branch(pencil: ElasticPencil, w0: float, tol: float = 1e-13):
     return w, samples
 
 
+def _linked(pencil, z, last):
+    """The eigenvalue at z nearest ``last`` if it moved by at most a quarter of its distance to the others, else None."""
+    ev = pencil.eigenvalues(z)
+    if not ev.size:
+        return None
+    k = _pick(ev, last)
+    o = _others(ev, k)
+    if o.size and abs(ev[k] - last) > 0.25 * np.min(np.abs(o - ev[k])):
+        return None
+    return ev[k]
+
+
 def damped_branch(pencil_d: ElasticPencil, anchor: dict, tol: float = 1e-13):
     """The damped root continued from the undamped branch, or None.
 
@@ -315,13 +327,8 @@ def damped_branch(pencil_d: ElasticPencil, anchor: dict, tol: float = 1e-13):
     o = np.concatenate([_others(ev, k) - g, _others(anchor["ev"], anchor["k"]) - anchor["g"]])
     if o.size and abs(g - anchor["g"]) > 0.25 * np.min(np.abs(o)):
         return None
-    ev = pencil_d.eigenvalues(s_a + h)
-    if not ev.size:
-        return None
-    k = _pick(ev, g)
-    g2 = ev[k]
-    o = _others(ev, k)
-    if o.size and abs(g2 - g) > 0.25 * np.min(np.abs(o - g2)):
+    g2 = _linked(pencil_d, s_a + h, g)
+    if g2 is None:
         return None
     z_prev, f_prev, z, f = s_a, g - 1.0, s_a + h, g2 - 1.0
     if f == f_prev:
@@ -329,13 +336,8 @@ def damped_branch(pencil_d: ElasticPencil, anchor: dict, tol: float = 1e-13):
     z_prev, f_prev, z = z, f, z - f * (z - z_prev) / (f - f_prev)
     last = g2
     for _ in range(MAX_EVALUATIONS):
-        ev = pencil_d.eigenvalues(z)
-        if not ev.size:
-            return None
-        k = _pick(ev, last)
-        gz = ev[k]
-        o = _others(ev, k)
-        if o.size and abs(gz - last) > 0.25 * np.min(np.abs(o - gz)):
+        gz = _linked(pencil_d, z, last)
+        if gz is None:
             return None
         f = gz - 1.0
         last = gz
