@@ -96,15 +96,19 @@ class ElasticPencil:
         if key in self._cache:
             return self._cache[key]
         Ar, A = self.matrices(s)
-        # LAPACK's generalised eigenproblem directly (scipy.linalg.eig's checks cost 20x the
-        # solve of a 2 x 2 pencil); g = alpha / beta, beta = 0 an infinite eigenvalue. The
-        # vectors are computed with the values (they cost little more and are often wanted)
-        alpha, beta, _, vr, _, info = lapack.zggev(Ar, Ar - A, compute_vl=0, compute_vr=1)
-        if info != 0:
-            out = (np.zeros(0, complex), None)
+        N = Ar - A
+        if Ar.shape == (2, 2):
+            out = _pencil_2x2(Ar, N)
         else:
-            ok = np.abs(beta) > 1e-14 * np.abs(alpha)
-            out = (alpha[ok] / beta[ok], vr[:, ok])
+            # LAPACK's generalised eigenproblem directly (scipy.linalg.eig's checks cost 20x
+            # the solve of a small pencil); g = alpha / beta, beta = 0 an infinite eigenvalue.
+            # The vectors are computed with the values (they are often wanted)
+            alpha, beta, _, vr, _, info = lapack.zggev(Ar, N, compute_vl=0, compute_vr=1)
+            if info != 0:
+                out = (np.zeros(0, complex), None)
+            else:
+                ok = np.abs(beta) > 1e-14 * np.abs(alpha)
+                out = (alpha[ok] / beta[ok], vr[:, ok])
         self._cache[key] = out
         return out
 
@@ -139,6 +143,38 @@ class ElasticPencil:
         if not np.isfinite(den) or den == 0:
             return None, A
         return complex(-(y.conj() @ A1 @ x) / den), A
+
+
+def _pencil_2x2(Ar, N):
+    """Finite eigenvalues g of det(Ar - g N) = 0 for 2 x 2 matrices, and unit right eigenvectors.
+
+    The quadratic det N g^2 - t g + det Ar = 0, t = a11 n22 + a22 n11 - a12 n21 - a21 n12,
+    solved without cancellation (q = -(b + sign b sqrt(b^2 - 4 a c)) / 2, roots q/a, c/q);
+    a root of modulus 1e14 or more is the infinite eigenvalue of a singular N and dropped,
+    as :meth:`ElasticPencil._ggev` drops LAPACK's |beta| <= 1e-14 |alpha|. Vectors: the null
+    vector of Ar - g N from its larger row.
+    (A 2 x 2 call of LAPACK's zggev costs ~25 us of interface; this, ~5 us.)
+    """
+    a = N[0, 0] * N[1, 1] - N[0, 1] * N[1, 0]
+    b = -(Ar[0, 0] * N[1, 1] + Ar[1, 1] * N[0, 0] - Ar[0, 1] * N[1, 0] - Ar[1, 0] * N[0, 1])
+    c = Ar[0, 0] * Ar[1, 1] - Ar[0, 1] * Ar[1, 0]
+    r = np.sqrt(b * b - 4 * a * c + 0j)
+    q = -0.5 * (b + r if (b.conjugate() * r).real >= 0 else b - r)
+    if q != 0:
+        roots = [c / q] + ([q / a] if a != 0 else [])
+    else:  # b = 0 and a c = 0: det = a g^2 (g = 0 twice) or c (no finite root)
+        roots = [0j, 0j] if a != 0 and c == 0 else []
+    # LAPACK's |beta| <= 1e-14 |alpha| (an infinite eigenvalue of a singular N) as |g| >= 1e14
+    roots = [x for x in roots if abs(x) < 1e14]
+    g = np.array(roots, dtype=complex)
+    vr = np.empty((2, g.size), dtype=complex)
+    for k, x in enumerate(g):
+        m = Ar - x * N
+        v = np.array([-m[0, 1], m[0, 0]]) if abs(m[0, 0]) + abs(m[0, 1]) >= abs(m[1, 0]) + abs(m[1, 1]) \
+            else np.array([m[1, 1], -m[1, 0]])
+        nv = np.sqrt((abs(v) ** 2).sum())
+        vr[:, k] = v / nv if nv > 0 else (1.0, 0.0)
+    return g, vr
 
 
 def _pick(ev, predicted):

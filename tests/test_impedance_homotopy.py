@@ -105,3 +105,28 @@ def test_damped_nutation_below_the_limit_is_the_full_solves(name, system):
     a, b = complex(alone.growth_rate, alone.frequency), complex(full.growth_rate, full.frequency)
     assert alone.direction == full.direction == "prograde"
     assert b.real < 0 and abs(a - b) <= 1e-12 * abs(b)
+
+
+def test_closed_form_2x2_pencil_equals_lapack_zggev():
+    # the quadratic of det(Ar - g N) against LAPACK's generalised eigensolver, with singular N
+    # (one infinite eigenvalue, dropped by both) among the random pencils
+    from scipy.linalg import lapack
+
+    from spinstab.impedance.homotopy import _pencil_2x2
+
+    rng = np.random.default_rng(7)
+    for k in range(500):
+        Ar = rng.standard_normal((2, 2)) + 1j * rng.standard_normal((2, 2))
+        N = rng.standard_normal((2, 2)) + 1j * rng.standard_normal((2, 2))
+        if k % 3 == 0:
+            N[1] = 0.5 * N[0]
+        g, v = _pencil_2x2(Ar, N)
+        alpha, beta, _, _, _, info = lapack.zggev(Ar, N, compute_vl=0, compute_vr=0)
+        finite = np.abs(beta) > 1e-14 * np.abs(alpha)
+        ref = alpha[finite] / beta[finite]
+        assert info == 0 and g.size == ref.size
+        for x in ref:
+            assert np.min(np.abs(g - x)) <= 1e-12 * abs(x)
+        for j, x in enumerate(g):
+            M = Ar - x * N
+            assert np.linalg.norm(M @ v[:, j]) <= 1e-12 * np.linalg.norm(M)
