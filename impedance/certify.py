@@ -464,6 +464,9 @@ def certified_solve(finder, result):
                            cert.decoupled_modes, cert.located, cert.region, cert.above_band, cert.listed_outside)
         add = list(cert.located)
         result.roots = sorted(result.roots + [Root(s, "rod") for s in add], key=lambda r: (r.s.imag, r.s.real))
+        if add and hasattr(finder, "renamed_with"):
+            # the nutation rule needs every root: one of the located ones may carry the name
+            result = finder.renamed_with(result, add)
     finder.certificate = cert
     result.certificate = cert.to_dict()
     if not cert.certified:

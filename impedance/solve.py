@@ -603,11 +603,15 @@ class RootFinder:
             out[k] = max(_transverse_share(v, self.undamped) for v in cands)
         return out
 
-    def identify_nutation(self, undamped, s_all, cont_index):
-        """The nutation among the roots (spinstab.nutation.identify with this model's inputs)."""
+    def identify_nutation(self, undamped, s_all, cont_index, share=None):
+        """The nutation among the roots (spinstab.nutation.identify with this model's inputs).
+
+        ``share``: the roots' transverse hub shares where the caller has them (default: of
+        the undamped modes at ``undamped``).
+        """
         st = stability(self.system, model=self.undamped)
         unstable = st.margin <= 0.0
-        share = self._shares(undamped)
+        share = self._shares(undamped) if share is None else share
         if self.damped_any:
             growing = s_all.real > 1e-10 * self.W
         elif not unstable and not st.supercritical_rods:
@@ -658,7 +662,44 @@ class RootFinder:
             bad = undamped[~ok]
             raise NumericalError(f"root continuation in damping did not converge from s = {bad[:3]}")
         ident, st = self.identify_nutation(undamped, s_all, i_cont)
+        self._identified = (undamped, s_all, i_cont)
         return self.result(undamped, s_all, ident, st)
+
+    def renamed_with(self, result, located):
+        """Identify the nutation again with the roots the certificate located (certify.py).
+
+        DERIVATION.md, "The nutation mode on both sides of the limit": the rule
+        needs every root of the band; a root the scan missed and the certificate
+        located (damped values, Im s >= 0) may be the one it names (ProbeSat at
+        0.779 rad/s: the growing retrograde nutation 0.16 rad/s, 0.6% from a rod
+        mode, had been missed, and the decaying prograde 0.59 rad/s root named).
+        Their hub shares are those of the (damped) modes at the located roots.
+        Updates ``result`` (kinds, ``nutation``) and, where a located root is
+        named, adds it to the roots a sweep continues (``self.found``).
+        """
+        undamped, s_all, i_cont = self._identified
+        loc = np.array([complex(z.real, abs(z.imag)) for z in located], dtype=complex)
+        model = self.damped if self.damped_any else self.undamped
+        share = np.concatenate([self._shares(undamped), [hub_null_vector(z, model)[1] for z in loc]])
+        u_all, d_all = np.concatenate([undamped, loc]), np.concatenate([s_all, loc])
+        ident, st = self.identify_nutation(u_all, d_all, i_cont, share=share)
+        if ident.index == self.found["nutation"] and not ident.ambiguous and not result.nutation.ambiguous:
+            return result
+        x = complex(d_all[ident.index].real, abs(d_all[ident.index].imag))
+        result.roots = [Root(r.s, "nutation" if abs(r.s - x) <= 1e-12 * abs(x) else "rod") for r in result.roots]
+        cands = [[float(d_all[k].real), float(abs(d_all[k].imag))] for k in ident.candidates]
+        result.nutation = NutationMode(frequency=x.imag, growth_rate=x.real,
+                                       direction=nutation_direction(x, self.damped),
+                                       ambiguous=ident.ambiguous, candidates=cands if ident.ambiguous else [],
+                                       in_band=bool(x.imag <= self.max_frequency * (1 + 1e-12)))
+        if ident.index >= s_all.size:  # a located root: the sweep continues it from here
+            f = self.found
+            f["s"], f["undamped"] = np.append(f["s"], x), np.append(f["undamped"], x)
+            f["blocks"] = list(f["blocks"]) + [next(b for b in self.blocks if 0 in b)]
+            f["nutation"] = f["s"].size - 1
+        else:
+            self.found["nutation"] = ident.index
+        return result
 
     def _solve_rigid(self) -> FrequencyResult:
         """A craft without rods: its one root is the rigid nutation (closed form)."""

@@ -83,6 +83,44 @@ def test_scispin_undamped_nutation_is_continuous_through_the_limit():
         assert signed(full) == pytest.approx(fi, rel=1e-7, abs=1e-10)
 
 
+def probesat(spin_rate, damping=0.02):
+    """ProbeSat (a craft no model was tuned to): four 40 m wire booms with probes (eps ~ 1e-5 at
+    0.8 rad/s), an axial mast with a 3 kg tip (critical spin ~0.87 rad/s), a 30 N m s wheel,
+    an unsymmetric hub (I1 != I2)."""
+    rods = tuple(Rod("radial", 40.0, 0.015, 0.3, root=1.1, azimuth_deg=a, tip_mass=0.2, damping=damping)
+                 for a in (0.0, 90.0, 180.0, 270.0))
+    rods += (Rod("axial", 6.0, 0.5, 200.0, root=0.9, direction="+3", tip_mass=3.0, damping=damping),)
+    return System(spin_rate, Body(600.0, (520.0, 500.0, 610.0)), rods, rotors=(Rotor(30.0),), name="ProbeSat")
+
+
+def test_probesat_growing_nutation_next_to_a_rod_mode_is_named_where_the_scan_missed_it():
+    # beyond the limit (K negative definite, the mast subcritical, damping on every rod) the
+    # growing retrograde nutation sits 0.6% from a decaying rod mode; the scan had missed it,
+    # the certificate located it, but the nutation had been named before: the decaying prograde
+    # 0.59 rad/s root, against the verdict
+    system = probesat(0.7793103448275862)
+    st = stability(system)
+    assert st.margin < 0 and not st.supercritical_rods
+    res = natural_frequencies(system, max_frequency=1.5)
+    assert res.nutation.growth_rate > 0 and res.nutation.direction == "retrograde"
+    assert [r.kind for r in res.roots if r.growth_rate > 0] == ["nutation"]
+    from spinstab.impedance import nutation
+
+    alone = nutation(system)
+    assert abs(complex(alone.growth_rate, alone.frequency) - complex(res.nutation.growth_rate,
+                                                                      res.nutation.frequency)) <= 1e-12
+
+
+@pytest.mark.slow
+def test_probesat_nutation_beyond_the_limit_against_converged_modal_model():
+    system = probesat(0.7793103448275862)
+    exact = natural_frequencies(system, max_frequency=1.5).nutation
+    modal = ModalModel(system, modes=16, basis="rotating").nutation(compare_plain=False)
+    assert modal.direction == exact.direction == "retrograde"
+    assert modal.frequency == pytest.approx(exact.frequency, rel=1e-7)
+    assert modal.growth_rate == pytest.approx(exact.growth_rate, rel=1e-5)
+
+
 def test_identify_reports_a_veering_as_ambiguous():
     # two hub modes of comparable share 3% apart, both decaying, below the limit
     s = np.array([0.3j - 1e-3, 0.309j - 1e-3, 1.2j - 1e-3])
