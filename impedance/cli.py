@@ -168,7 +168,9 @@ def _cmd_campbell(args):
     if args.plot:
         critical = critical_values(system, "spin_rate", lo, hi).critical
         import matplotlib.pyplot as plt
-        fig = result.plot(critical=critical)
+
+        from ..derived import axial_critical_spin_rates
+        fig = result.plot(critical=critical, rod_critical=axial_critical_spin_rates(system))
         fig.savefig(make_output_parent(args.plot), dpi=150, bbox_inches="tight")
         plt.close(fig)
     out = result.to_dict()

@@ -103,10 +103,13 @@ class CampbellResult:
             out["certificates"] = self.certificates
         return out
 
-    def plot(self, ax=None, critical=()):
+    def plot(self, ax=None, critical=(), rod_critical=None):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
 
-        ``critical``: spin rates of stability limits (rad/s) to mark.
+        ``critical``: spin rates of stability limits (rad/s) to mark. ``rod_critical``:
+        ``{rod index: spin rate}`` at which axial rods turn supercritical
+        (:func:`spinstab.derived.axial_critical_spin_rates`): marked, and the nutation
+        line is broken there (K passes through a pole; the mode it governs changes).
         """
         import matplotlib.pyplot as plt
         from matplotlib.colors import TwoSlopeNorm
@@ -120,10 +123,18 @@ class CampbellResult:
         g = np.concatenate([[r.growth_rate for r in rs] for rs in self.roots])
         lim = max(np.abs(g).max(), 1e-300)
         sc = ax.scatter(w, f, c=g, cmap="coolwarm", norm=TwoSlopeNorm(0.0, -lim, lim), s=8)
+        speeds = np.asarray(self.spin_rates, dtype=float)
         nut = np.array([n.frequency for n in self.nutation])
-        ax.plot(self.spin_rates, nut, "k-", lw=0.8, label="nutation")
+        inside = sorted((wc, i) for i, wc in (rod_critical or {}).items() if speeds.min() < wc < speeds.max())
+        if inside:  # a gap in the line between the two speeds on either side of each rod's critical spin
+            cut = np.searchsorted(speeds, [wc for wc, _ in inside])
+            speeds = np.insert(speeds, cut, np.nan)
+            nut = np.insert(nut, cut, np.nan)
+        ax.plot(speeds, nut, "k-", lw=0.8, label="nutation")
         for i, wc in enumerate(critical):
             ax.axvline(wc, color="k", ls="--", lw=0.8, label="stability limit" if i == 0 else None)
+        for wc, i in inside:
+            ax.axvline(wc, color="C2", ls=":", lw=1.0, label=f"axial rod {i} critical spin ({wc:.4g} rad/s)")
         fig.colorbar(sc, ax=ax, label="growth rate [1/s]")
         ax.set_xlabel("spin rate W [rad/s]")
         ax.set_ylabel("body-frame frequency [rad/s]")

@@ -118,6 +118,20 @@ def axial_subcriticality(system) -> dict:
             for fr in system.rod_frames if fr.rod.kind != RADIAL}
 
 
+def axial_critical_spin_rates(system) -> dict:
+    """The spin rate (rad/s) at which each axial rod turns supercritical, by rod index.
+
+    omega_1, the rod's first non-rotating bending frequency with its tip mass:
+    :func:`axial_subcriticality` is (omega_1 / W)^2 - 1, so omega_1 = W sqrt(1 + that).
+    Above it the rod is statically unstable in the body frame, K passes through a
+    pole (the rod's static deflection is unbounded there) and the craft is unstable
+    whatever K says (impedance/DERIVATION.md, "The nutation mode on both sides of
+    the limit").
+    """
+    W = system.spin_rate
+    return {i: float(W * np.sqrt(1.0 + d)) for i, d in axial_subcriticality(system).items()}
+
+
 def equal_rod_classes(system) -> list:
     """Classes of equal rods: same kind and properties at the same root radius and height.
 

@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from spinstab.config import system_from_dict
-from spinstab.derived import (axial_subcriticality, cantilever_eigenvalues, equal_rod_classes, rigid_margin_matrix,
-                              rigid_nutation_frequency, rigid_nutation_root, rod_frequency_scale)
+from spinstab.derived import (axial_critical_spin_rates, axial_subcriticality, cantilever_eigenvalues,
+                              equal_rod_classes, rigid_margin_matrix, rigid_nutation_frequency, rigid_nutation_root,
+                              rod_frequency_scale)
 
 CRAFT = tomllib.loads("""
 name = "derived-test"
@@ -104,6 +105,20 @@ def test_axial_rod_is_critical_when_spinning_at_its_first_bending_frequency():
     data["spin_rate"] = omega1
     assert axial_subcriticality(system_from_dict(data))[2] == pytest.approx(0.0, abs=1e-12)
     assert axial_subcriticality(base)[2] == pytest.approx((omega1 / 1.0) ** 2 - 1.0, rel=1e-12)
+
+
+def test_axial_critical_spin_is_the_first_bending_frequency_and_where_the_rod_turns_supercritical():
+    # no tip mass: omega_1 = 1.8751040687^2 sqrt(EI / (mu l^4)) (clamped-free beam, the
+    # textbook root of cos x cosh x = -1); at that spin rate the subcriticality vanishes
+    data = copy.deepcopy(CRAFT)
+    data["rods"][2]["tip_mass"] = 0.0
+    system = system_from_dict(data)
+    rod = system.rods[2]
+    omega1 = 1.8751040687 ** 2 * math.sqrt(rod.bending_stiffness / (rod.mass_per_length * rod.length ** 4))
+    assert list(axial_critical_spin_rates(system)) == [2]
+    assert axial_critical_spin_rates(system)[2] == pytest.approx(omega1, rel=1e-10)
+    data["spin_rate"] = axial_critical_spin_rates(system)[2]
+    assert axial_subcriticality(system_from_dict(data))[2] == pytest.approx(0.0, abs=1e-12)
 
 
 def test_equal_rods_are_grouped_and_a_different_stiffness_splits_them():

@@ -580,3 +580,24 @@ def test_nutation_continuation_through_the_origin_from_the_disk_zeros_matches_th
     slow = RootFinder(six_rod_craft()).nutation_root()
     assert n_fast <= 20 < len(calls)
     assert abs(fast - slow) <= 1e-6 * abs(slow) and fast.imag > 0
+
+
+def test_campbell_plot_breaks_the_nutation_line_at_an_axial_rods_critical_spin():
+    # past its critical spin an axial rod is statically unstable, K passes through a pole and the
+    # mode it governs changes: the diagram marks the spin rate and does not join the nutation across
+    from spinstab import Body, Rod, System
+    from spinstab.derived import axial_critical_spin_rates
+    from spinstab.impedance import campbell
+
+    system = System(1.0, Body(200.0, (100.0, 100.0, 180.0)),
+                    (Rod("axial", 2.0, 1.0, 8.0, root=0.5, direction="+3", damping=0.01),))
+    wc = axial_critical_spin_rates(system)[0]
+    speeds = np.linspace(0.6 * wc, 1.4 * wc, 8)
+    fig = campbell(system, speeds).plot(rod_critical=axial_critical_spin_rates(system))
+    ax = fig.axes[0]
+    (line,) = [ln for ln in ax.get_lines() if ln.get_label() == "nutation"]
+    x = np.asarray(line.get_xdata(), dtype=float)
+    gap = int(np.flatnonzero(np.isnan(x))[0])
+    assert x[gap - 1] < wc < x[gap + 1]
+    assert any(ln.get_label().startswith("axial rod 0 critical spin") and ln.get_xdata()[0] == wc
+               for ln in ax.get_lines())
