@@ -204,6 +204,30 @@ def _silence_stdout() -> None:
         pass
 
 
+#: the variables a user sets to choose the BLAS threads; if none is set, the command pins them to 1
+BLAS_THREAD_VARIABLES = ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS")
+
+
+def blas_threads_pinned():
+    """One BLAS thread for this command and the worker processes it starts, unless the user chose.
+
+    spinstab's matrices are small (6 x 6 impedances, batched rod operators of at most a few
+    hundred coefficients): a multithreaded BLAS only synchronises, and on a shared 2-core
+    machine it made `spinstab limit` on a 40 m wire-boom craft 3x slower (6.3 s against 1.9 s
+    pinned; 37 s with another job running). threadpoolctl limits the BLAS already loaded here;
+    the environment variables carry the choice to the report's worker processes.
+    """
+    import contextlib
+
+    if any(v in os.environ for v in BLAS_THREAD_VARIABLES):
+        return contextlib.nullcontext()
+    from threadpoolctl import threadpool_limits
+
+    for v in BLAS_THREAD_VARIABLES:
+        os.environ[v] = "1"
+    return threadpool_limits(limits=1)
+
+
 def main(argv=None) -> int:
     """Run the command line; return the exit status (see the module docstring)."""
     parser = build_parser()
@@ -212,7 +236,8 @@ def main(argv=None) -> int:
     except SystemExit as exc:  # argparse: 2 on a malformed option, 0 after --help / --version
         return exc.code if isinstance(exc.code, int) else (0 if exc.code is None else 2)
     try:
-        status = int(args.func(args) or 0)
+        with blas_threads_pinned():
+            status = int(args.func(args) or 0)
         sys.stdout.flush()
         return status
     except ConfigError as err:

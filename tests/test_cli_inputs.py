@@ -167,3 +167,36 @@ def test_broken_pipe_ends_quietly(write_toml, tmp_path):
     code = proc.wait(timeout=120)
     assert "Traceback" not in err and "BrokenPipeError" not in err
     assert code == 141
+
+
+def test_command_line_pins_blas_threads_for_itself_and_its_workers_unless_the_user_chose(monkeypatch):
+    # small matrices: a multithreaded BLAS only synchronises (spinstab limit on a wire-boom
+    # craft: 6.3 s with two threads, 1.9 s with one); the choice reaches the report's workers
+    # through the environment, and a user's own setting is left alone
+    import numpy as np
+    from threadpoolctl import threadpool_info
+
+    from conftest import EXAMPLES
+    from spinstab.cli import BLAS_THREAD_VARIABLES, blas_threads_pinned
+
+    np.linalg.solve(np.eye(3), np.ones(3))  # BLAS loaded
+    for v in BLAS_THREAD_VARIABLES:
+        monkeypatch.delenv(v, raising=False)
+    from threadpoolctl import threadpool_limits
+
+    with threadpool_limits(limits=2):  # as a default BLAS would run on this 2-core machine
+        before = [i["num_threads"] for i in threadpool_info() if i["user_api"] == "blas"]
+        with blas_threads_pinned():
+            assert all(i["num_threads"] == 1 for i in threadpool_info() if i["user_api"] == "blas")
+            assert all(os.environ[v] == "1" for v in BLAS_THREAD_VARIABLES)
+    for v in BLAS_THREAD_VARIABLES:
+        monkeypatch.delenv(v, raising=False)
+    assert main(["check", str(EXAMPLES / "dual_spin.toml")]) == 0
+    assert all(os.environ[v] == "1" for v in BLAS_THREAD_VARIABLES)  # (what workers inherit)
+    for v in BLAS_THREAD_VARIABLES:
+        monkeypatch.delenv(v, raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")
+    with blas_threads_pinned():
+        assert os.environ["OMP_NUM_THREADS"] == "3" and "OPENBLAS_NUM_THREADS" not in os.environ
+    if not any(n > 1 for n in before):
+        pytest.skip("this BLAS runs one thread whatever it is told: the pinning was not observable")
