@@ -169,7 +169,9 @@ def campbell_data(system, path: str, lo: float, hi: float, points: int = 40, mod
         ``nutation`` (per x: [Re s, Im s, direction] or None), ``failed``
         (per x: bool), ``modal`` (N -> per x: list of [Re s, Im s, kind]),
         ``critical`` (exact limits in [lo, hi]), ``errors`` (messages),
-        ``bands`` (per x: the band's upper end, rad/s), ``max_frequency`` (their maximum).
+        ``bands`` (per x: the band's upper end, rad/s), ``max_frequency`` (their maximum),
+        ``rod_critical`` ({rod index: spin rate} of axial rods turning supercritical inside
+        a spin-rate range, :func:`spinstab.derived.axial_critical_spin_rates`).
     """
     from .. import impedance
     from ..modal import ModalModel
@@ -206,8 +208,14 @@ def campbell_data(system, path: str, lo: float, hi: float, points: int = 40, mod
             except Exception as err:
                 modal[str(n)].append([])
                 errors.append(f"modal N={n} {path}={x:.4g}: {type(err).__name__}: {err}")
+    # axial rods turning supercritical inside a spin-rate range (K passes through a pole there)
+    from ..derived import axial_critical_spin_rates
+
+    rod_critical = ({str(i): w for i, w in axial_critical_spin_rates(system).items() if lo < w < hi}
+                    if path == "spin_rate" else {})
     return {"path": path, "x": xs.tolist(), "exact": exact, "nutation": nut, "failed": failed,
             "modal": modal, "critical": [float(c) for c in critical], "errors": errors,
+            "rod_critical": rod_critical,
             "max_frequency": max([b for b in bands if b is not None], default=None), "bands": bands,
             "n_failed": int(sum(failed))}
 
@@ -252,6 +260,8 @@ def _campbell_panel(ax, data, norm, zoom=False):
             ax.scatter(xm, fm, s=16, marker=marker, color=colour, lw=0.7, zorder=3)
     for c in data["critical"]:
         ax.axvline(c, color="k", ls="--", lw=1.1)
+    for c in data.get("rod_critical", {}).values():
+        ax.axvline(c, color="C2", ls=":", lw=1.1)
     for xv, bad in zip(x, data.get("failed", [])):
         if bad:
             ax.axvspan(xv - 0.5 * _step(x, xv), xv + 0.5 * _step(x, xv), facecolor=FAILED_COLOUR, alpha=0.5,
@@ -317,6 +327,8 @@ def plot_campbell(data: dict, title: str = "") -> Figure:
                Line2D([], [], color="k", ls="--", label="exact stability limit (refined)")]
     if data["path"] == "spin_rate":
         handles.append(Line2D([], [], color="grey", ls=":", label="Im s = W"))
+    for i, c in data.get("rod_critical", {}).items():
+        handles.append(Line2D([], [], color="C2", ls=":", label=f"axial rod {i} critical spin {c:.4g} rad/s"))
     handles.append(Line2D([], [], color="0.3", ls="-.", label="upper end of the band solved"))
     if data.get("n_failed"):
         handles.append(Patch(facecolor=FAILED_COLOUR, hatch=FAILED_HATCH, edgecolor="0.35", label="failed points"))

@@ -66,6 +66,11 @@ class LimitResult:
                 "range": [float(v) for v in self.range]}
 
 
+#: an axial rod's subcriticality (omega_1 / W)^2 - 1 below which a scan point counts as at its
+#: critical spin (W within ~5e-10 relative of omega_1), where K is unbounded and not computed
+AT_ROD_LIMIT = 1e-9
+
+
 def _margin(system) -> float:
     return float(np.linalg.eigvalsh(ImpedanceModel(system).margin_matrix())[0])
 
@@ -143,9 +148,11 @@ def critical_values(system, path: str, lo: float, hi: float, points: int = 41,
     for x in grid:  # a range that makes the system invalid fails before any margin is computed
         at(x)
     c_vals = np.array([supercritical_at(x) for x in grid])
-    # where an axial rod is supercritical the verdict is unstable whatever the margin: not computed
-    m_vals = np.array([np.nan if c < 0 else margin_at(x) for x, c in zip(grid, c_vals)])
-    if not np.all(np.isfinite(m_vals[~(c_vals < 0)])):
+    # where an axial rod is supercritical the verdict is unstable whatever the margin: not computed;
+    # nor at a scan point on a rod's critical spin itself (to 1e-9: K is unbounded there)
+    skip = c_vals < AT_ROD_LIMIT
+    m_vals = np.array([np.nan if k else margin_at(x) for x, k in zip(grid, skip)])
+    if not np.all(np.isfinite(m_vals[~skip])):
         raise NumericalError(f"margin not finite on the scan of {path} (values {m_vals})")
 
     def refine(fun, a, b):

@@ -118,6 +118,18 @@ def test_root_just_below_the_supercritical_spin_rate(points):
     assert _flips(system, "spin_rate", w)
 
 
+def test_a_scan_point_on_the_rods_critical_spin_itself():
+    # a scan grid symmetric about wn puts a point exactly on it, where K is unbounded: the
+    # point is not evaluated (it had raised "static stability limit", exit 3) and the limit
+    # is the one an asymmetric grid finds
+    system, wn = supercritical_craft()
+    on = critical_values(system, "spin_rate", 0.5 * wn, 1.5 * wn, points=41)
+    off = critical_values(system, "spin_rate", 0.5 * wn, 1.5 * wn, points=40)
+    (w,) = on.critical
+    assert w == pytest.approx(off.critical[0], rel=1e-10) and w == pytest.approx(1.5132098338543551, rel=1e-10)
+    assert on.stable_intervals == [[0.5 * wn, w]]
+
+
 # -- System construction: cached geometry ---------------------------------------------------
 
 
