@@ -477,3 +477,87 @@ def certified_solve(finder, result):
             f"modes, located {[complex(round(z.real, 6), round(z.imag, 6)) for z in cert.located]}): {what}")
     return result
 
+
+
+@dataclass
+class WindowCertificate:
+    """Outcome of :func:`certify_window`: the zeros of one block's D in a frequency window.
+
+    Attributes
+    ----------
+    zeros_counted : int
+        Zeros of the block's D in the rectangle (argument principle, poles'
+        windings added: zeros of D there, wherever they sit).
+    roots_found : int
+        Listed roots in the rectangle outside the poles' disks plus the net
+        windings of D on those disks.
+    certified : bool
+        ``zeros_counted == roots_found``.
+    evaluations : int
+        Evaluations of det A(s) (points s).
+    window : tuple of float
+        (lo, hi), rad/s: the rectangle is -a <= Re s <= a, lo <= Im s <= hi with a = (hi - lo) / 2.
+    """
+
+    zeros_counted: int
+    roots_found: int
+    certified: bool
+    evaluations: int
+    window: tuple = (0.0, 0.0)
+
+
+def certify_window(finder, block_index, lo, hi, roots) -> WindowCertificate:
+    """Check that ``roots`` are all the zeros of one block's undamped D with lo <= Im s <= hi.
+
+    DERIVATION.md, "Root finding (solve.py, tracking.py)": window solves. The
+    winding of D (block ``block_index`` of ``finder.blocks``, undamped model)
+    along the rectangle [-a, a] x [lo, hi] (a = (hi - lo) / 2; lo > 0, so the
+    origin and the mirror images -j omega lie outside) is the number of its
+    zeros minus its poles there; each pole j omega_p inside (a decoupled
+    frequency) contributes its net winding on a circle of radius 1e-7 omega_p
+    (its order with the sign of a zero, plus zeros within the circle). The
+    list is complete when the winding equals the listed roots outside those
+    circles plus the circles' windings. Nothing of the search is used.
+
+    Parameters
+    ----------
+    finder : RootFinder
+        Of the system (undamped: every retardation time 0).
+    block_index : int
+    lo, hi : float
+        Window, rad/s, 0 < lo < hi; its edges must not hold a root or a pole.
+    roots : iterable of complex
+        The block's roots in the window (Im > 0).
+
+    Returns
+    -------
+    WindowCertificate
+        ``certified`` False when the counts differ or the contour could not be
+        resolved (a zero or pole on it).
+    """
+    D = CharacteristicFunction(finder.undamped, block=finder.blocks[block_index])
+    calls = [0]
+
+    def f(s):
+        s = np.atleast_1d(np.asarray(s, dtype=complex))
+        calls[0] += s.size
+        with np.errstate(all="ignore"):
+            return D(s)
+
+    a = 0.5 * (hi - lo)
+    poles = np.unique(np.round(finder._pole_array, 12))
+    poles = poles[(poles > lo) & (poles < hi)]
+    listed = [complex(r) for r in roots]
+    try:
+        n, _, _ = _rect_count(f, complex(-a, lo), complex(a, hi), 1e-9 * hi)
+    except (_OnContour, NumericalError):
+        return WindowCertificate(0, len(listed), False, calls[0], (lo, hi))
+    w_p = 0
+    radius = POLE_RADIUS * poles
+    if poles.size:
+        v = f(np.concatenate([_circle(1j * p, r) for p, r in zip(poles, radius)]))
+        for vp in v.reshape(poles.size, -1):
+            w_p += int(round(np.angle(np.roll(vp, -1) / vp).sum() / (2 * np.pi)))
+    outside = sum(1 for s in listed if not np.any(np.abs(s - 1j * poles) <= radius))
+    found = outside + w_p
+    return WindowCertificate(n, found, n == found, calls[0], (lo, hi))

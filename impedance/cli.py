@@ -179,7 +179,8 @@ def _cmd_campbell(args):
         print_json(out)
         return 0
     print(f"{args.config}: Campbell diagram, {args.points} spin rates in [{lo:g}, {hi:g}] rad/s "
-          f"({result.full_solves} solved from scratch, the others continued)")
+          f"({result.full_solves} solved from scratch, {result.window_solve_count} with refused roots re-solved on "
+          f"certified frequency windows, the others continued)")
     rows = [(f"{w:.6g}", len(rs), f"{n.frequency:.8g}", f"{n.growth_rate:.4e}", n.direction)
             for w, rs, n in zip(result.spin_rates, result.roots, result.nutation)]
     print(table(rows, ["spin rate [rad/s]", "roots", "nutation [rad/s]", "growth rate [1/s]", "direction"]))
@@ -189,6 +190,10 @@ def _cmd_campbell(args):
         print(f"full solves certified complete (argument principle): {ok} of {len(certs)}"
               + "".join(f"; {c['spin_rate']:.6g} rad/s: {c['zeros_counted']} counted, {c['roots_found']} found"
                         for c in certs if not c["certified"]))
+    wins = [w for ws in result.window_solves for w in ws["windows"]]
+    if wins:
+        print(f"frequency windows certified complete (argument principle): {sum(w['certified'] for w in wins)} "
+              f"of {len(wins)}")
     if args.plot:
         print(f"plot: {args.plot}" + (f" (stability limits {', '.join(f'{c:.8g}' for c in critical)} rad/s)"
                                       if critical else ""))

@@ -155,22 +155,118 @@ class RootFinder:
         touching candidates of all blocks are refined together.
         """
         self._dets = _BlockDeterminants(self.undamped, self.blocks)
-        nb = len(self.blocks)
-        eta = 1e-7  # relative step of the one-sided derivative
-        brackets, cells = [], []
         # real roots s > 0 (divergence) need an unstable system: where K > 0 and no rod is
         # supercritical (Kulla's criterion) the undamped roots are all on the imaginary axis
         K = self.undamped.margin_matrix()
         real_axis = not (np.linalg.eigvalsh(K)[0] > 0 and not self.undamped.supercritical_rods())
+        grids = []
         for on_axis in (True, False) if real_axis else (True,):
             # (the real axis, where divergence roots are few and far apart, on a coarser grid)
-            grid = _band_grid(self.poles, self.max_frequency) if on_axis else _band_grid([], self.max_frequency, 200)
+            grids.append((on_axis, _band_grid(self.poles, self.max_frequency) if on_axis
+                          else _band_grid([], self.max_frequency, 200)))
+        out, blocks = self._scan(grids, range(len(self.blocks)))
+        order = np.argsort([abs(r) for r in out], kind="stable")
+        self.root_blocks = [blocks[i] for i in order]
+        return [out[i] for i in order]
+
+    def window_roots(self, block_index, lo, hi, known=()):
+        """Undamped roots j omega of one block with lo < omega < hi (rad/s), and the scan's grid.
+
+        DERIVATION.md, "Root finding (solve.py, tracking.py)": window solves. The
+        full solve's scan (:meth:`undamped_roots`) restricted to one block and to
+        the points of its own imaginary-axis grid inside (lo, hi) (above the band:
+        the grid of a band reaching POLE_COVER x higher). ``known``: roots of the
+        block already converged (complex, Im > 0); a scan cell holding exactly the
+        roots it needs of them (one for a sign change, two for an extremum on the
+        side of zero) is not refined, the others (an extremum cell split at its
+        extremum, Illinois to 1e-9) are polished by secant iterations on the
+        block's D from the cell's regula falsi point (to 1e-12, as a continued
+        root). Returns (roots: ``known`` plus the new ones, complex;
+        grid, rad/s), or (None, grid) where a new root cannot be placed (a
+        touching double root, a polish leaving its cell).
+        """
+        if not hasattr(self, "_dets"):
+            self._dets = _BlockDeterminants(self.undamped, self.blocks)
+        grid = _band_grid(self.poles, self.max_frequency)
+        if hi > self.max_frequency:
+            above = _band_grid(self.poles, self.POLE_COVER * self.max_frequency)
+            grid = np.concatenate([grid, above[above > self.max_frequency]])
+        grid = grid[(grid > lo) & (grid < hi)]
+        known = [complex(z) for z in known]
+        if grid.size < 2:
+            return known, grid
+        eta = 1e-7
+        bi = block_index
+        s = 1j * grid
+        both = np.concatenate([s, s * (1 + eta)])
+        D = self._dets.D[bi]
+        with np.errstate(divide="ignore", invalid="ignore"):
+            raw = D.from_matrix(both, self.undamped.active(both))
+        fb = self._real_values(raw, both, np.full(both.size, bi), True)
+        f, fp = fb[:grid.size], (fb[grid.size:] - fb[:grid.size]) / (eta * grid)
+        self._check_real(raw[:grid.size], grid)
+        kw = np.array([abs(z.imag) for z in known])
+        poles = self._pole_array
+
+        def held(i):
+            return int(np.sum((kw > grid[i]) & (kw <= grid[i + 1])))
+
+        def at_pole(a, b):
+            return poles.size and np.any((np.abs(a - poles) <= 1e-9 * poles) & (np.abs(b - poles) <= 1e-9 * poles))
+
+        brackets = [(grid[i], grid[i + 1], f[i], f[i + 1]) for i in np.nonzero(f[:-1] * f[1:] < 0)[0]
+                    if held(i) != 1 and not at_pole(grid[i], grid[i + 1])]
+        cells = [i for i in _derivative_sign_cells(f, fp) if held(i) != 2]
+        g = lambda x, idx: self._real_values(self._dets(1j * x, np.full(x.size, bi)), 1j * x,
+                                             np.full(x.size, bi), True)
+        if cells:
+            def gp(x, idx):
+                v = g(np.concatenate([x, x * (1 + eta)]), None)
+                return (v[x.size:] - v[:x.size]) / (eta * x)
+            xe = _illinois(gp, grid[cells], grid[np.array(cells) + 1], fp[cells], fp[np.array(cells) + 1], xtol=1e-9)
+            fe = g(xe, None)
+            for i, x, fx in zip(cells, xe, fe):
+                if fx * f[i] < 0:
+                    brackets += [(grid[i], x, f[i], fx), (x, grid[i + 1], fx, f[i + 1])]
+                elif abs(fx) <= 1e-9 * min(abs(f[i]), abs(f[i + 1])):
+                    return None, grid  # a double root: the full solve handles it
+        new = []
+        if brackets:
+            a, b = np.array([q[0] for q in brackets]), np.array([q[1] for q in brackets])
+            fa, fbr = np.array([q[2] for q in brackets]), np.array([q[3] for q in brackets])
+            # the regula falsi point of each cell and a point 1e-6 of the cell towards its
+            # other end start the secant polish on D
+            x = a - fa * (b - a) / (fbr - fa)
+            z0 = 1j * x
+            Dj = lambda z, idx: self._dets(z, np.full(z.size, bi))
+            z, ok = _secant(Dj, z0, z0 + 1e-6j * (b - a), tol=1e-12, maxit=20)
+            w = np.abs(z.imag)
+            if not ok.all() or np.any((w < a) | (w > b)):
+                return None, grid
+            for zk in z:
+                if np.any(np.abs(abs(zk.imag) - poles) <= 1e-9 * abs(zk.imag)):
+                    continue  # an uncoupled rod mode cancelling a repeated pole
+                if all(abs(zk - q) > 1e-7 * abs(zk) for q in known + new):
+                    new.append(complex(zk))
+        return known + new, grid
+
+    def _scan(self, grids, block_ids):
+        """Sign changes and touching extrema of the real scan function on ``grids``, refined.
+
+        ``grids``: list of (on_axis, grid of omega or sigma, rad/s); ``block_ids``:
+        the blocks (indices into ``self.blocks``) scanned. Returns (roots, their blocks),
+        per block and axis in ascending order.
+        """
+        eta = 1e-7  # relative step of the one-sided derivative
+        brackets, cells = [], []
+        for on_axis, grid in grids:
             if not grid.size:
                 continue
             s = 1j * grid if on_axis else grid + 0j
             both = np.concatenate([s, s * (1 + eta)])
             A = self.undamped.active(both)
-            for bi, D in enumerate(self._dets.D):
+            for bi in block_ids:
+                D = self._dets.D[bi]
                 with np.errstate(divide="ignore", invalid="ignore"):
                     raw = D.from_matrix(both, A)
                 fb = self._real_values(raw, both, np.full(both.size, bi), on_axis)
@@ -226,7 +322,7 @@ class RootFinder:
                            xtol=1e-9 if self.damped_any else 1e-15)
             crossing = [(b[0], b[1], x) for b, x in zip(brackets, xs)]
         out, blocks = [], []
-        for bi in range(nb):
+        for bi in block_ids:
             for on_axis in (True, False):
                 # a double root split by round-off gives two sign changes and may also be seen
                 # touching: cluster, and count a touching cluster twice
@@ -237,9 +333,7 @@ class RootFinder:
                         continue  # an uncoupled rod mode cancelling a repeated pole
                     out += [1j * x if on_axis else x + 0j] * mult
                     blocks += [self.blocks[bi]] * mult
-        order = np.argsort([abs(r) for r in out], kind="stable")
-        self.root_blocks = [blocks[i] for i in order]
-        return [out[i] for i in order]
+        return out, blocks
 
     def _check_real(self, raw, grid):
         """det A(j omega) of the undamped system must be real up to its phase (round-off)."""

@@ -6,7 +6,9 @@ certified) are continued from one value to the next by :class:`_Tracker`
 (Newton starts from extrapolated slopes, the decoupled frequencies
 followed, poles a root comes close to probed and factored out, the nutation
 pair followed through the origin at a stability limit), with periodic full
-solves merged in; a value that fails is a gap and the sweep goes on.
+solves merged in; roots that refuse a step are re-solved on certified
+frequency windows around them (undamped systems), the others continued; a
+value that fails is a gap and the sweep goes on.
 """
 
 from __future__ import annotations
@@ -24,6 +26,11 @@ from .model import ImpedanceModel
 from .poles import _axial_decoupled, _damped_axial_pole
 from .solve import RootFinder, _band
 from .types import CampbellResult, NutationMode
+
+
+#: a window solve covers the dropped roots' last and predicted frequencies and this much
+#: (relative) on either side (the pole clusters of equal cable-like rods are 0.5% apart)
+WINDOW_MARGIN = 0.03
 
 
 class _Tracker:
@@ -161,18 +168,33 @@ class _Tracker:
     def _extrapolate(self, x, k):
         return sum(w * h[k] for w, h in zip(self._weights(x), self.history))
 
-    def step(self, system, x, lenient: bool = False):
+    def step(self, system, x, lenient: bool = False, partial: bool = False):
         """:meth:`_step`; numerical trouble at a trial point refuses the step (None)."""
+        self.dropped = []
         try:
-            return self._step(system, x, lenient)
+            return self._step(system, x, lenient, partial)
         except NumericalError:
             return None
 
-    def _step(self, system, x, lenient: bool = False):
+    def copy(self):
+        """An independent copy (a trial step on it leaves this tracker as it was)."""
+        new = object.__new__(_Tracker)
+        new.__dict__.update(self.__dict__)
+        new.which = self.which.copy()
+        new.pole = list(self.pole)
+        new.ignore = [set(q) for q in self.ignore]
+        new.history = [(xh, s.copy(), sp.copy(), p, sl.copy()) for xh, s, sp, p, sl in self.history]
+        return new
+
+    def _step(self, system, x, lenient: bool = False, partial: bool = False):
         """Roots at parameter value x (system = the system there): (s, nutation index).
 
         None when the step is refused (a smaller step may succeed), "restart"
         when only a full solve can go on (a root came next to a pole).
+        ``partial``: as ``lenient``, but the step is refused (None) when the
+        nutation fails; the failed roots in the band are listed in
+        ``self.dropped`` as (block index, last s, predicted s), for a window
+        solve (:func:`_track`).
         ``lenient``: a root whose step fails is dropped instead (for roots
         continued backwards only to add them to earlier values); None when
         every root fails.
@@ -238,7 +260,8 @@ class _Tracker:
         bound = 2.0 * max(self.wmax, float(np.abs(pred).max(initial=0.0)), W)
         s, ok = _secant(f, pred, np.where(known, pred, pred * (1 + 1e-6) + 1e-9 * W), tol=1e-12,
                         maxit=15, slope=slope, slopes=slopes, bound=bound)
-        if not ok.all() and not lenient:
+        soft = lenient or partial
+        if not ok.all() and not soft:
             return None
         bad = ~ok
         # separation: other roots of the block and their mirror images, poles (+/-); a
@@ -285,17 +308,26 @@ class _Tracker:
         close = live & (np.abs(np.abs(s)[:, None] - poles[None, :]) < rel[:, None] * np.abs(s)[:, None])
         for j in np.nonzero((moved | close.any(axis=1)) & ~bad)[0]:
             if moved[j]:
-                if not lenient:
+                if not soft:
                     return None
                 bad[j] = True
                 continue
             if not self._close_poles(model, j, np.nonzero(close[j])[0], poles, abs(s[j].imag), sp):
-                if not lenient:
+                if not soft:
                     return "restart"  # a root came next to a pole: its order must be found afresh
                 bad[j] = True
         keep = (np.abs(s.imag) <= 1.5 * self.wmax) & ~bad
-        if (self.nutation >= 0 and not keep[self.nutation] and not lenient) or not keep.any():
+        # (a partial step lets the nutation fail too: a window solve re-identifies it)
+        nut_failed = partial and self.nutation >= 0 and bad[self.nutation]
+        if (self.nutation >= 0 and not keep[self.nutation] and not lenient and not nut_failed) or not keep.any():
             return None
+        if partial:
+            # the failed roots in the band or entering it (a failed root above it, last and
+            # predicted, is let go: a full solve would not list it either)
+            last = self.history[-1][1]
+            band = np.minimum(np.abs(last.imag), np.abs(pred.imag)) <= self.wmax
+            self.dropped = [(int(self.which[j]), complex(last[j]), complex(pred[j]), j == self.nutation)
+                            for j in np.nonzero(bad & (band | (np.arange(n) == self.nutation)))[0]]
         self.history = self.history[-2:] + [(x, s, sp, poles, slopes)]
         self.model = model  # the damped model at x (reused by the caller)
         if not keep.all():
@@ -414,6 +446,63 @@ class _Tracker:
         sp_step[j] = sp  # this step's entry of the history
         return True
 
+    def window_finder(self, system, max_frequency):
+        """A :class:`RootFinder` of ``system`` (undamped) built from this tracker's state at its last value.
+
+        Its model (the step's), blocks and decoupled frequencies (the pole array
+        followed to this value, in the layout of the full solve that seeded the
+        tracker) instead of computing them afresh: what a window solve needs
+        (scan, pole orders, certificate). ``covers(w)``: every pole below w is listed.
+        """
+        finder = RootFinder.__new__(RootFinder)
+        poles = self.history[-1][3]
+        finder.system, finder.W = system, system.spin_rate
+        finder.undamped = finder.damped = self.model
+        finder.damped_any = False
+        finder.blocks = self.blocks
+        finder.root_blocks = []
+        finder.max_frequency = float(max_frequency)
+        dec, pos = [], 0
+        for rod_i, plane, m in self.layout:
+            dec.append({"rod": rod_i, "plane": plane, "frequencies": [float(x) for x in poles[pos:pos + m]]})
+            pos += m
+        finder.decoupled = dec
+        finder.poles = sorted(float(x) for x in poles)
+        finder._pole_array = np.array(finder.poles, dtype=float)
+        finder._damped_pole_cache, finder._poles_near_cache = {}, {}
+        top = min((max(d["frequencies"]) for d in dec if d["frequencies"]), default=np.inf)
+        finder.covers = lambda w: w <= top
+        return finder
+
+    def add_roots(self, finder, b, roots, past=None):
+        """Append undamped roots of block index b found at this tracker's last value (a window solve).
+
+        Their poles within 2% are probed as at a full solve (:meth:`__init__`);
+        their history is constant (no slope: the next step starts from them), or
+        ``past[k]`` (values of root k at the earlier entries of the history).
+        """
+        poles = self.history[-1][3]
+        past = past or [None] * len(roots)
+        for r, pk in zip(roots, past):
+            r = complex(r)
+            near = finder.poles_near(1j * abs(r.imag), self.blocks[b])
+            factored = next((q for q in near if q[3] >= 1), None)
+            quiet = [wp for wp, _, _, k in near if k == 0] + ([factored[0]] if factored else [])
+            self.ignore.append({int(q) for wp in quiet for q in np.nonzero(np.abs(poles - wp) <= 1e-9 * wp)[0]})
+            sp = np.nan + 0j
+            if factored is None:
+                self.pole.append(None)
+            else:
+                wp, rod_i, plane, k = factored
+                self.pole.append((rod_i, plane, k))
+                sp = 1j * wp
+            self.which = np.append(self.which, b)
+            n = len(self.history)
+            vals = list(pk)[-(n - 1):] if pk is not None and n > 1 and len(pk) >= n - 1 else [r] * (n - 1)
+            vals = vals + [r]
+            self.history = [(xh, np.append(sh, v), np.append(sph, sp), ph, np.append(slh, np.nan + 0j))
+                            for (xh, sh, sph, ph, slh), v in zip(self.history, vals)]
+
     def _pole_owner(self, q):
         """(rod index, plane) of entry q of the pole array."""
         pos = 0
@@ -448,9 +537,12 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
 
     The first value, every ``check_every``-th and the last are solved from
     scratch (:class:`RootFinder`); in between the roots are continued from
-    the previous values (:class:`_Tracker`; a refused step is retried in
-    halves, then that value is solved from scratch and the continuation
-    restarts from it). At a full solve the continued roots are merged with
+    the previous values (:class:`_Tracker`). Roots that fail a step are
+    re-solved on frequency windows around them (the block's scan restricted
+    to the window, its zeros counted by the argument principle; undamped
+    systems), the others kept as continued; where that cannot be done the
+    step is retried in halves, then that value is solved from scratch and
+    the continuation restarts from it. At a full solve the continued roots are merged with
     the fresh ones (a continued root is a converged zero of det A, and the
     scan can miss one of a tight pair next to a pole that the continuation
     kept); fresh roots the continuation did not have (they entered the band,
@@ -492,7 +584,7 @@ def track_roots(system, path: str, values, max_frequency: float | None = None, c
         No value could be solved.
     """
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        rows, solved, _, _, _ = _track(system, path, values, max_frequency, check_every)
+        rows, solved, _, _, _, _ = _track(system, path, values, max_frequency, check_every)
     return rows, solved
 
 
@@ -517,6 +609,7 @@ def _track(system, path, values, max_frequency, check_every):
     certificates = {}              # per value solved from scratch: its certificate (certify.py)
 
     gaps = {}                      # value index -> why it could not be solved
+    windows = {}                   # value index -> its window solves [(lo, hi, certificate)]
 
     def full(i):
         """A full solve at value i (certified); None (and a gap with its reason) where it fails."""
@@ -586,6 +679,105 @@ def _track(system, path, values, max_frequency, check_every):
         return {"s": found["s"][idx], "undamped": np.asarray(found["undamped"])[idx], "nutation": -1,
                 "blocks": [found["blocks"][j] for j in idx]}
 
+    def window(i, tracker):
+        """Re-solve the roots ``tracker`` dropped in its partial step to value i (in place).
+
+        Each block's dropped roots are re-solved on a frequency window around their
+        last and predicted frequencies (:meth:`RootFinder.window_roots`, the
+        block's continued roots there reused), counted by the argument principle
+        (:func:`~.certify.certify_window`) and added to the tracker; the other
+        roots stay as continued. False (the tracker is then unusable) where a
+        full solve is needed instead: a damped system, a window that needs poles
+        the tracker does not list, a root count that is not conserved (a root
+        that left the window unseen, a pair that appeared), a certificate that
+        fails (DERIVATION.md, "Root finding": window solves).
+        """
+        from .certify import certify_window
+        sy = systems[i]
+        lost = [d[0] for d in tracker.dropped if d[3]]  # the block of the failed nutation
+        if any(r.damping > 0 for r in sy.rods) or (tracker.nutation < 0 and not lost):
+            return False
+        finder = tracker.window_finder(sy, max_frequency)
+        s = tracker.history[-1][1]
+        # per block, the dropped roots' intervals (last and predicted frequency, widened by
+        # WINDOW_MARGIN; the tracker holds roots up to 1.5 W_max: a root leaving the band at
+        # the top is found above it, as it would have been continued), overlapping ones merged
+        spans = []
+        for b in sorted({d[0] for d in tracker.dropped}):
+            iv = sorted(((1 - WINDOW_MARGIN) * min(abs(d[1].imag), abs(d[2].imag)),
+                         min((1 + WINDOW_MARGIN) * max(abs(d[1].imag), abs(d[2].imag)), 1.5 * max_frequency),
+                         d[3]) for d in tracker.dropped if d[0] == b)
+            merged = [list(iv[0])]
+            for lo, hi, nut in iv[1:]:
+                if lo <= merged[-1][1]:
+                    merged[-1][1] = max(merged[-1][1], hi)
+                    merged[-1][2] = merged[-1][2] or nut
+                else:
+                    merged.append([lo, hi, nut])
+            spans += [(b, lo, hi, nut, sum(1 for q in iv if lo <= q[0] and q[1] <= hi)) for lo, hi, nut in merged]
+        if not spans:
+            return True  # only roots above the band failed: let go
+        done = []
+        for b, lo, hi, has_nut, n_dropped in spans:
+            if not lo < hi or lo <= 1e-3 * finder.W or not finder.covers(hi):
+                return False
+            mine = np.nonzero((tracker.which == b) & (np.abs(s.imag) > lo) & (np.abs(s.imag) < hi))[0]
+            try:
+                roots, grid = finder.window_roots(b, lo, hi, known=s[mine])
+            except NumericalError:
+                return False
+            if roots is None or grid.size < 2:
+                return False
+            lo, hi = float(grid[0]), float(grid[-1])
+            inside = [z for z in roots if lo <= abs(z.imag) <= hi]
+            # as many roots as the block's continued roots in the window plus its dropped ones
+            # (a root that left the window unseen, or a pair that appeared: a full solve);
+            # above the band the tracker holds only the roots it continued there: more may be
+            # found, which it then holds too
+            expected = int(np.sum((np.abs(s[mine].imag) >= lo) & (np.abs(s[mine].imag) <= hi)))
+            expected += n_dropped
+            above = sum(1 for z in inside if abs(z.imag) > max_frequency)
+            if not expected <= len(inside) <= expected + above or len(inside) != len(roots):
+                return False
+            cert = certify_window(finder, b, lo, hi, roots)
+            if not cert.certified:
+                return False
+            if has_nut and len(roots) - len(mine) != 1:
+                return False  # the nutation is the window's one new root, or not identified here
+            done.append((lo, hi, cert, b, roots[len(mine):], has_nut))
+        for lo, hi, cert, b, new, has_nut in done:
+            if has_nut:
+                # every other root of the nutation's block in the window is a continued one and
+                # the count is conserved: the one new root is the nutation continued
+                tracker.nutation = tracker.which.size
+            tracker.add_roots(finder, b, new)
+        tracker.dropped = []
+        windows[i] = [(lo, hi, cert) for lo, hi, cert, _, _, _ in done]
+        return True
+
+    def proceed(tracker, i, last):
+        """Continue ``tracker`` to value i: (tracker there, roots at i as a state dict, or None).
+
+        A partial step (on a copy): the roots that fail it are re-solved on windows
+        around them (:func:`window`); where that cannot be done, the step is halved
+        (:func:`advance`); None where that fails too (the caller solves from scratch).
+        """
+        if any(r.damping > 0 for r in systems[i].rods):
+            # (windows scan the undamped determinant on the frequency axis: a damped system
+            # is continued, halved and solved from scratch as before)
+            res = advance(tracker, values[i - 1], i, values[i])
+            return tracker, (state(tracker, res) if res is not None else None)
+        trial = tracker.copy()
+        res = trial.step(systems[i], values[i], partial=True)
+        if res is not None and not trial.dropped:
+            models[i] = trial.model
+            return trial, state(trial, res)
+        if res is not None and window(i, trial):
+            models[i] = trial.model
+            return trial, state(trial, (trial.history[-1][1], trial.nutation))
+        res = advance(tracker, values[i - 1], i, values[i])
+        return tracker, (state(tracker, res) if res is not None else None)
+
     def grown_backwards(finder, i, last, grown):
         """Roots ``grown`` of the full solve at i continued back to the value after ``last``
         while that adds roots the earlier values lack (leniently: a root that cannot be
@@ -620,10 +812,10 @@ def _track(system, path, values, max_frequency, check_every):
                 out[i] = dict(finder.found)
                 tracker, last = _Tracker(finder, values[i]), i
             continue
-        res = advance(tracker, values[i - 1], i, values[i])
         if not (i % check_every == 0 or i == len(values) - 1):
-            if res is not None:
-                out[i] = state(tracker, res)
+            tracker, st = proceed(tracker, i, last)
+            if st is not None:
+                out[i] = st
                 continue
             finder = full(i)
             if finder is None:
@@ -647,32 +839,35 @@ def _track(system, path, values, max_frequency, check_every):
                 grown_backwards(finder, i, last, grown)
             tracker, last = _Tracker(finder, values[i]), i
             continue
+        previous = tracker
+        tracker, st = proceed(tracker, i, last)
         # a full solve: the union of the fresh roots and the continued ones (the scan can
         # miss a root of a tight cluster next to a pole that the continuation kept)
         finder = full(i)
         if finder is None:
-            if res is None:
+            if st is None:
                 tracker = None
             else:
                 # the checkpoint failed, the continued roots stand (not checked here)
                 gaps.pop(i, None)
-                out[i] = state(tracker, res)
+                out[i] = st
             continue
         fresh = dict(finder.found)
-        merged, _ = union(fresh, state(tracker, res)) if res is not None else (fresh, [])
+        merged, _ = union(fresh, st) if st is not None else (fresh, [])
         out[i] = merged
         # the continued nutation is not the one identified afresh (the identity changed
         # branch in between, at a veering with a rod mode): that stretch by full solves
-        if res is not None and res[1] >= 0 and not same_root(res[0][res[1]], nutation_of(fresh)):
+        if st is not None and st["nutation"] >= 0 and not same_root(st["s"][st["nutation"]], nutation_of(fresh)):
             rescan(last + 1, i)
         # fresh roots the continuation did not have (they entered the band, or the earlier
         # scan missed them): continued backwards to the previous full solve
-        _, new = union(state(tracker, res), fresh) if res is not None else (None, list(range(len(fresh["s"]))))
+        _, new = union(st, fresh) if st is not None else (None, list(range(len(fresh["s"]))))
         if new:
             new_backwards(finder, i, last, fresh, new)
-        previous, tracker, last = tracker, _Tracker(finder, values[i], found=merged), i
-        if res is not None:
-            tracker.adopt(previous)
+        continued = tracker if st is not None else None
+        tracker, last = _Tracker(finder, values[i], found=merged), i
+        if continued is not None:
+            tracker.adopt(continued)
     if len(gaps) == len(values):
         raise NumericalError(f"no value of {path} could be solved; at {values[0]:g}: {gaps[0]}")
     rows = []
@@ -684,7 +879,11 @@ def _track(system, path, values, max_frequency, check_every):
         rows.append((roots, next(r for r in roots if r.kind == "nutation"), sy))
     gap_list = [{"value": float(values[i]), "reason": gaps[i]} for i in sorted(gaps)]
     certs = [{"value": float(values[i]), **certificates[i]} for i in sorted(certificates) if certificates[i]]
-    return rows, len(solved), models, gap_list, certs
+    win_list = [{"value": float(values[i]), "windows": [
+        {"frequency": [lo, hi], "zeros_counted": c.zeros_counted, "roots_found": c.roots_found,
+         "certified": c.certified, "evaluations": c.evaluations} for lo, hi, c in windows[i]]}
+        for i in sorted(windows)]
+    return rows, len(solved), models, gap_list, certs, win_list
 
 
 def _sweep_values(values, who, path):
@@ -723,8 +922,10 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
     Roots are continued from one spin rate to the next (:func:`track_roots`):
     the first, every ``check_every``-th and the last spin rate are solved
     from scratch (:func:`natural_frequencies`) and merged with the continued
-    roots (roots new at a full solve are continued backwards); where a
-    continuation step is refused, that spin rate is solved from scratch.
+    roots (roots new at a full solve are continued backwards); where roots
+    refuse a continuation step, they are re-solved on certified frequency
+    windows around them (``CampbellResult.window_solves``), or, where that
+    cannot be done, that spin rate is solved from scratch.
 
     Parameters
     ----------
@@ -750,7 +951,7 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
         max_frequency = RootFinder(set_parameter(system, "spin_rate", speeds.max())).max_frequency
     max_frequency = _band(max_frequency, "campbell")
     with np.errstate(divide="ignore", invalid="ignore", over="ignore"):
-        rows, full_solves, models, gaps, certs = _track(system, "spin_rate", speeds, max_frequency, check_every)
+        rows, full_solves, models, gaps, certs, wins = _track(system, "spin_rate", speeds, max_frequency, check_every)
     nutation, kept = [], []
     for k, (row, model) in enumerate(zip(rows, models)):
         if row is None:
@@ -761,5 +962,6 @@ def campbell(system, spin_rates, max_frequency: float | None = None, check_every
                                      direction=nutation_direction(nut.s, model or ImpedanceModel(sy))))
     return CampbellResult(spin_rates=speeds[kept], roots=[rows[k][0] for k in kept], nutation=nutation,
                           full_solves=full_solves, gaps=gaps,
+                          window_solves=[{"spin_rate": w.pop("value"), **w} for w in wins],
                           certificates=[{"spin_rate": c.pop("value"), **c} for c in certs])
 

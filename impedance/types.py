@@ -80,6 +80,12 @@ class CampbellResult:
     nutation : list of NutationMode
     full_solves : int
         Spin rates solved from scratch (the others were continued).
+    window_solves : list of dict
+        Spin rates where the roots that refused a continuation step were re-solved
+        on frequency windows around them, each window certified by the argument
+        principle, instead of solving that spin rate from scratch (the other roots
+        continued): ``{"spin_rate", "windows": [{"frequency": [lo, hi] rad/s,
+        "zeros_counted", "roots_found", "certified", "evaluations"}]}``.
     gaps : list of dict
         Spin rates that could not be solved (neither continued nor from
         scratch), ``{"value": rad/s, "reason": str}``; they are not in
@@ -93,6 +99,10 @@ class CampbellResult:
     method: str = "impedance"
     gaps: list = field(default_factory=list)
     certificates: list | None = None  # per full solve: {"spin_rate", **certificate} (certify.py)
+    #: per spin rate where refused roots were re-solved on frequency windows (the other roots
+    #: continued) instead of a full solve: {"spin_rate", "windows": [{"frequency": [lo, hi],
+    #: "zeros_counted", "roots_found", "certified", "evaluations"}]} (tracking.py)
+    window_solves: list = field(default_factory=list)
 
     def to_dict(self) -> dict:
         out = {"method": self.method, "spin_rates": [float(w) for w in self.spin_rates],
@@ -101,7 +111,14 @@ class CampbellResult:
                "gaps": list(self.gaps)}
         if self.certificates is not None:
             out["certificates"] = self.certificates
+        out["window_solve_count"] = self.window_solve_count
+        out["window_solves"] = list(self.window_solves)
         return out
+
+    @property
+    def window_solve_count(self) -> int:
+        """Spin rates where refused roots were re-solved on certified frequency windows."""
+        return len(self.window_solves)
 
     def plot(self, ax=None, critical=()):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.

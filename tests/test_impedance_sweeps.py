@@ -62,8 +62,8 @@ def test_a_value_that_cannot_be_solved_becomes_a_gap_and_the_sweep_goes_on(monke
 
     real_step = roots_mod._Tracker._step
 
-    def refusing(self, system, x, lenient=False):
-        return None if abs(x - speeds[2]) < 1e-12 else real_step(self, system, x, lenient)
+    def refusing(self, system, x, lenient=False, partial=False):
+        return None if abs(x - speeds[2]) < 1e-12 else real_step(self, system, x, lenient, partial)
 
     monkeypatch.setattr(roots_mod.RootFinder, "solve", failing)
     monkeypatch.setattr(roots_mod._Tracker, "_step", refusing)
@@ -122,7 +122,7 @@ def test_campbell_cli_gap_is_a_warning_with_exit_0(tmp_path, monkeypatch, capsys
         return real_solve(self)
 
     monkeypatch.setattr(roots_mod.RootFinder, "solve", failing)
-    monkeypatch.setattr(roots_mod._Tracker, "_step", lambda self, sy, x, lenient=False: None)
+    monkeypatch.setattr(roots_mod._Tracker, "_step", lambda self, sy, x, lenient=False, partial=False: None)
     rc = main(["campbell", str(path), "--range", "1.0", "1.1", "--points", "3", "--json"])
     out = capsys.readouterr()
     assert rc in (0, None)
