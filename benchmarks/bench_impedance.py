@@ -112,7 +112,8 @@ def main():
     sci = scispin()
     sci_speeds = np.linspace(0.3, 2.0, 100)
     med, mn, sc = timeit(lambda: campbell(sci, sci_speeds, max_frequency=3.0), 1)
-    rows.append((f"SciSpin-1 100-speed Campbell 0.3-2 ({sc.full_solves} full, {len(sc.gaps)} gaps)",
+    rows.append((f"SciSpin-1 100-speed Campbell 0.3-2 ({sc.full_solves} full, {sc.window_solve_count} windowed, "
+                 f"{len(sc.gaps)} gaps)",
                  med, mn, 2.0))
 
     def cantilever():
