@@ -839,7 +839,6 @@ def _track(system, path, values, max_frequency, check_every):
                 grown_backwards(finder, i, last, grown)
             tracker, last = _Tracker(finder, values[i]), i
             continue
-        previous = tracker
         tracker, st = proceed(tracker, i, last)
         # a full solve: the union of the fresh roots and the continued ones (the scan can
         # miss a root of a tight cluster next to a pole that the continuation kept)
