@@ -4,7 +4,8 @@ Run:  OMP_NUM_THREADS=1 python benchmarks/bench_impedance.py [--repeat 7]
 
 Prints the median (and min) of repeated runs of: a margin evaluation (<= 5 ms), the nutation
 root alone (<= 5 ms; and its time against the N = 8 modal model's on every bundled example,
-ratio >= 5), SciSpin-1's 100-speed Campbell sweep over 0.3-2 rad/s (<= 2 s),
+ratio >= 5), SciSpin-1's 100-speed Campbell sweep over 0.3-2 rad/s (<= 2 s; the first sweep of
+the craft in the process, and repeated),
 the critical spin rate to 1e-10 (<= 30 ms), the certified roots in the default band (<= 150 ms) and the
 three lowest (band to 5% above the third; <= 50 ms), a 100-speed Campbell sweep (<= 1 s; continued, and
 for reference every speed from scratch), and rotating-cantilever frequencies to 1e-9
@@ -111,10 +112,14 @@ def main():
     rows.append(("nutation root alone, impedance.nutation()", med, mn, 5e-3))
     sci = scispin()
     sci_speeds = np.linspace(0.3, 2.0, 100)
+    # the first sweep of this craft in the process fills the booms' caches (modal expansions,
+    # verified coefficient counts: ~0.5 s); a repeated sweep (e.g. a report's second figure) not
     med, mn, sc = timeit(lambda: campbell(sci, sci_speeds, max_frequency=3.0), 1)
     rows.append((f"SciSpin-1 100-speed Campbell 0.3-2 ({sc.full_solves} full, {sc.window_solve_count} windowed, "
-                 f"{len(sc.gaps)} gaps)",
+                 f"{len(sc.gaps)} gaps), first",
                  med, mn, 2.0))
+    med, mn, _ = timeit(lambda: campbell(sci, sci_speeds, max_frequency=3.0), 3)
+    rows.append(("SciSpin-1 100-speed Campbell, repeated (caches filled)", med, mn, 2.0))
 
     def cantilever():
         out = []
