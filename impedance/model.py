@@ -140,8 +140,9 @@ class ImpedanceModel:
                 self._rods.append(ImpedanceRod("axial", fr, None, mass, None))
         # A_rig + A_rot = A0 + s A1; the radial rods of one solver summed into one
         # coefficient tensor of eq. 18 (rotated by eq. 21): one product per evaluation
-        self._A0 = rigid_impedance(self.system, 0.0).real + rotor_impedance(system)
-        self._A1 = rigid_impedance(self.system, 1.0).real - rigid_impedance(self.system, 0.0).real
+        rig0 = rigid_impedance(self.system, 0.0).real
+        self._A0 = rig0 + rotor_impedance(system)
+        self._A1 = rigid_impedance(self.system, 1.0).real - rig0
         groups = {}
         for kind, fr, solver, mass, T in self._rods:
             if kind == "radial":
@@ -242,14 +243,14 @@ class ImpedanceModel:
             raise NumericalError(f"A(0) is not real: imaginary part {np.abs(A0.imag).max():.3g} "
                                  f"against entries up to {np.abs(A0).max():.3g}")
         A0 = A0.real
-        rot, tr = [0, 1], [3, 4]
-        S = A0[np.ix_(rot, rot)]
+        rot, tr = slice(0, 2), slice(3, 5)  # (Omega1, Omega2), (c1, c2): the same entries as index lists
+        S = A0[rot, rot]
         if self.system.translation == "free":
-            S = S - A0[np.ix_(rot, tr)] @ np.linalg.solve(A0[np.ix_(tr, tr)], A0[np.ix_(tr, rot)])
+            S = S - A0[rot, tr] @ np.linalg.solve(A0[tr, tr], A0[tr, rot])
         K = _J2T @ S / self.W
         # symmetry checked against the inertia scale, not |K| (K vanishes at a stability
         # boundary), and against the rotational entries of A(0) / W (large near a pole)
-        scale = max(np.trace(self.system.mass_properties.inertia), np.abs(A0[np.ix_(rot, rot)]).max() / self.W)
+        scale = max(np.trace(self.system.mass_properties.inertia), np.abs(A0[rot, rot]).max() / self.W)
         asym = abs(K[0, 1] - K[1, 0])
         if asym > 1e-9 * scale:
             raise NumericalError(f"margin matrix not symmetric (|K12 - K21| = {asym:.3g} kg m^2)")
