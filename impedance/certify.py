@@ -481,7 +481,6 @@ def certified_solve(finder, result):
     return result
 
 
-
 @dataclass
 class WindowCertificate:
     """Outcome of :func:`certify_window`: the zeros of one block's D in a frequency window.

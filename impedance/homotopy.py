@@ -14,23 +14,23 @@ axis its path is the graph of one real eigenvalue branch g = phi(omega), from
 phi(omega_rigid) = 0 to phi(omega*) = 1, monotone in between (a turning
 point would be two roots meeting, where the path leaves the axis). Finding
 omega* is then a scalar root problem on a smooth function, solved by Newton's
-first step (the slope at omega_rigid by first-order perturbation) and
-secant/regula falsi steps, each one evaluation of A, instead of a continuation
-in g with a root solve per step.
+first step (the slope at omega_rigid by first-order perturbation) and inverse
+interpolation, each one evaluation of A, instead of a continuation in g with a
+root solve per step.
 
 The branch is followed between neighbouring samples (in omega) only where it
 is unambiguous: it moves by at most a quarter of its distance to every other
 eigenvalue at both samples, and no other real eigenvalue passes it (the count
-of real eigenvalues below it is the same at both). Where that fails, midpoints
-are inserted (a few); where it still fails, or the branch is not real, not
-monotone or the path does not reach g = 1, :func:`nutation_branch` returns
-None and the caller continues in g as before (``RootFinder.nutation_root``).
+of real eigenvalues below it is the same at both). Where that fails the step
+is halved; where the march cannot go on, or the branch is not real,
+:func:`nutation_branch` returns None and the caller continues in g as before
+(``RootFinder.nutation_root``).
 
 Damped (every root of the damped craft continued from the undamped one, as
 ``RootFinder.continue_in_damping``): the damped pencil's branch at the
-undamped root, the eigenvalue nearest 1 (accepted where the damping moved it
-by at most a quarter of its distance to the other eigenvalues), followed by
-complex secant steps on phi_d(s) - 1 started with the undamped slope.
+undamped sample next to the root, the eigenvalue nearest the undamped one
+(accepted where the damping moved it by at most a quarter of its distance to
+the other eigenvalues), followed by complex secant steps on phi_d(s) - 1.
 """
 
 from __future__ import annotations
@@ -38,10 +38,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
-#: largest number of evaluations of A in one branch search (samples and midpoints)
+#: largest number of evaluations of A in one branch search
 MAX_EVALUATIONS = 40
-#: midpoints inserted to resolve the branch between two samples, at most
-MAX_MIDPOINTS = 8
 
 
 class ElasticPencil:
@@ -56,7 +54,6 @@ class ElasticPencil:
         self.model = model
         dofs = list(model.dofs)
         self.pos = np.array([dofs.index(d) for d in block])
-        self.block = tuple(block)
         self._ix = np.ix_(self.pos, self.pos)
         self.evaluations = 0
         self._cache = {}
@@ -81,16 +78,12 @@ class ElasticPencil:
             self.prefill_block(z, a_r, a)
 
     def prefill_block(self, s, Ar, A):
-        """Matrices on the active dofs at s (from a batch evaluated here or by the caller)."""
+        """Keep A_r and A at s, given on all active dofs (from a batch evaluated here or by the caller)."""
         if len(self._cache) > 16:
             self._cache.pop(next(iter(self._cache)))
         self._cache[complex(s)] = (np.asarray(Ar)[self._ix], np.asarray(A)[self._ix])
 
-    def prefill(self, s, Ar, A):
-        """Matrices at s evaluated by the caller (with other points), on all active dofs."""
-        self.prefill_block(s, Ar, A)
-
-    def _ggev(self, s, vectors):
+    def _ggev(self, s):
         """(finite eigenvalues, right eigenvectors or None) at s, kept with the matrices."""
         key = (complex(s), "ggev")
         if key in self._cache:
@@ -114,11 +107,11 @@ class ElasticPencil:
 
     def eigenvalues(self, s):
         """The finite elastic scales g at which s is a root of det A_g on the block (1-d complex)."""
-        return self._ggev(s, False)[0]
+        return self._ggev(s)[0]
 
     def vector(self, s, g_near):
         """(g, right eigenvector) of the eigenvalue nearest ``g_near``; the vector on all active dofs."""
-        g, vr = self._ggev(s, True)
+        g, vr = self._ggev(s)
         if not g.size:
             return np.nan, None
         k = int(np.argmin(np.abs(g - g_near)))
@@ -136,13 +129,14 @@ class ElasticPencil:
         Ar, A = self.matrices(s0)
         u, sv, vh = np.linalg.svd(Ar)
         if sv[-1] > 1e-9 * sv[0] or (sv.size > 1 and sv[-2] <= 1e-6 * sv[0]):
-            return None, A  # not a simple root of the rigid block
+            return None  # not a simple root of the rigid block
         x, y = vh[-1].conj(), u[:, -1]
-        A1 = self.model._A1[np.ix_(np.array(self.model.dofs), np.array(self.model.dofs))][np.ix_(self.pos, self.pos)]
+        block_dofs = np.array(self.model.dofs)[self.pos]
+        A1 = self.model._A1[np.ix_(block_dofs, block_dofs)]
         den = y.conj() @ (A - Ar) @ x
         if not np.isfinite(den) or den == 0:
-            return None, A
-        return complex(-(y.conj() @ A1 @ x) / den), A
+            return None
+        return complex(-(y.conj() @ A1 @ x) / den)
 
 
 def _pencil_2x2(Ar, N):
@@ -250,7 +244,7 @@ def nutation_branch(pencil: ElasticPencil, w0: float, tol: float = 1e-13):
     bracket is refined by inverse interpolation, every new sample linked to
     both ends of its bracket, to ``tol`` (relative, in omega).
     """
-    slope, _ = pencil.rigid_slope(1j * w0)
+    slope = pencil.rigid_slope(1j * w0)
     if slope is None:
         return None
     dphi = (1j * slope)  # d phi / d omega = j d phi / ds

@@ -333,7 +333,7 @@ def stability(system: System, model: ImpedanceModel | None = None, A0=None) -> S
     StabilityResult
     """
     model = model or ImpedanceModel(system)
-    K = model.margin_matrix() if A0 is None else model.margin_matrix(A0)
+    K = model.margin_matrix(A0)
     margin = float(np.linalg.eigvalsh(K)[0])
     sup = model.supercritical_rods()
     return StabilityResult(stable=bool(margin > 0 and not sup), margin=margin, margin_matrix=K,

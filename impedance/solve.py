@@ -870,7 +870,7 @@ def nutation(system) -> NutationMode:
         return _nutation(system)
 
 
-def _nutation_beyond_limit(system, undamped=None, st=None, block=None) -> NutationMode | None:
+def _nutation_beyond_limit(system, undamped, st, block) -> NutationMode | None:
     """The nutation of a craft beyond its limit, damped on every rod or undamped, without the homotopy.
 
     DERIVATION.md, "The nutation mode on both sides of the limit", energy: with
@@ -893,8 +893,6 @@ def _nutation_beyond_limit(system, undamped=None, st=None, block=None) -> Nutati
     undamped_all = bool(system.rods) and all(r.damping == 0 for r in system.rods)
     if not (damped_all or undamped_all):
         return None
-    undamped = undamped or ImpedanceModel(system, damping_scale=0.0)
-    st = st or stability(system, model=undamped)
     if st.margin > 0.0 or st.supercritical_rods:
         return None
     est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, W)
@@ -902,7 +900,6 @@ def _nutation_beyond_limit(system, undamped=None, st=None, block=None) -> Nutati
         return None
     est = complex(abs(est.real), abs(est.imag))  # (a real pair: the growing one, as the rule compares)
     model = ImpedanceModel(system) if damped_all else undamped
-    block = block or next(b for b in decoupled_blocks(undamped) if 0 in b)
     D = CharacteristicFunction(model, block=block)
     x, ok = _secant(_plain(D), est, est * (1 + 1e-6) + 1e-9j * W)
     if not ok or not np.isfinite(x):
@@ -930,7 +927,7 @@ def _nutation_beyond_limit(system, undamped=None, st=None, block=None) -> Nutati
     return NutationMode(frequency=float(x.imag), growth_rate=float(x.real), direction=direction)
 
 
-def _nutation_below_limit(system, undamped, st, block, pencil) -> NutationMode | None:
+def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMode | None:
     """The nutation of a craft below its limit as a branch of the elastic-scale pencil (homotopy.py).
 
     DERIVATION.md, "The nutation below the limit: the homotopy as a pencil
@@ -950,7 +947,7 @@ def _nutation_below_limit(system, undamped, st, block, pencil) -> NutationMode |
         return None
     damped_any = any(r.damping > 0 for r in system.rods)
     # damped: the undamped root only anchors the damped one (which is refined to 1e-13)
-    found = nutation_branch(pencil, rigid_nutation_root(system).imag, tol=1e-4 if damped_any else 1e-13)
+    found = nutation_branch(pencil, w0, tol=1e-4 if damped_any else 1e-13)
     if found is None:
         return None
     w_star, samples = found
@@ -972,7 +969,7 @@ def _nutation_below_limit(system, undamped, st, block, pencil) -> NutationMode |
 
 
 def _nutation_start(system):
-    """(undamped model, stability, nutation block, pencil or None) from one batched evaluation of A.
+    """(undamped model, stability, nutation block, pencil or None, omega_r) from one batched evaluation of A.
 
     A at s = 0 (the margin matrix), at the rigid composite's nutation j omega_r
     (the pencil's first sample, where omega_r > 0 is on the axis) and at the
@@ -995,15 +992,15 @@ def _nutation_start(system):
     if on_axis and 1 in block:
         pencil = ElasticPencil(undamped, block)
         rig = undamped.matrix(pts[1], 0.0)[idx[:, None], idx[None, :]]
-        pencil.prefill(pts[1], rig, act[1])
-    return undamped, st, block, pencil
+        pencil.prefill_block(pts[1], rig, act[1])
+    return undamped, st, block, pencil, s_rig.imag
 
 
 def _nutation(system) -> NutationMode:
     if system.rods:
-        undamped, st, block, pencil = _nutation_start(system)
+        undamped, st, block, pencil, w0 = _nutation_start(system)
         fast = (_nutation_beyond_limit(system, undamped, st, block)
-                or _nutation_below_limit(system, undamped, st, block, pencil))
+                or _nutation_below_limit(system, undamped, st, block, pencil, w0))
         if fast is not None:
             return fast
         if st.supercritical_rods:

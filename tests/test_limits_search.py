@@ -34,9 +34,9 @@ def margin_count(monkeypatch):
     count = [0]
     original = model_module.ImpedanceModel.margin_matrix
 
-    def counted(self):
+    def counted(self, *args, **kwargs):
         count[0] += 1
-        return original(self)
+        return original(self, *args, **kwargs)
 
     monkeypatch.setattr(model_module.ImpedanceModel, "margin_matrix", counted)
     return count
