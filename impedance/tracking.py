@@ -63,19 +63,29 @@ class _Tracker:
         self.layout = [(d["rod"], d["plane"], len(d["frequencies"])) for d in finder.decoupled]
         sp = np.full(found["s"].shape, np.nan + 0j)
         for j, (r, b) in enumerate(zip(found["undamped"], found["blocks"])):
-            near = finder.poles_near(r, b) if r.real == 0 else []
-            factored = next((q for q in near if q[3] >= 1), None)
-            quiet = [wp for wp, _, _, k in near if k == 0] + ([factored[0]] if factored else [])
-            self.ignore.append({int(q) for wp in quiet for q in np.nonzero(np.abs(poles - wp) <= 1e-9 * wp)[0]})
-            if factored is None:
-                self.pole.append(None)
-            else:
-                wp, i, plane, k = factored
-                self.pole.append((i, plane, k))
-                sp[j] = finder._damped_pole(wp, i, plane) if finder.damped_any else 1j * wp
+            sp[j] = self._probe_poles(finder, r, b, poles)
         # per value: (x, roots, damped poles, decoupled frequencies, f' at the roots: NaN
         # where unknown)
         self.history = [(x, found["s"].copy(), sp, poles, np.full(sp.shape, np.nan + 0j))]
+
+    def _probe_poles(self, finder, r, block, poles):
+        """Probe the poles within 2% of the undamped root r (on the axis; else none) of ``block``.
+
+        Appends to ``self.ignore`` the poles (indices into ``poles``) it need not keep
+        clear of (order 0 in its block, or the one factored out) and to ``self.pole``
+        the factored pole (rod index, plane, order) or None; returns that pole's
+        (damped) value, NaN without one.
+        """
+        near = finder.poles_near(r, block) if r.real == 0 else []
+        factored = next((q for q in near if q[3] >= 1), None)
+        quiet = [wp for wp, _, _, k in near if k == 0] + ([factored[0]] if factored else [])
+        self.ignore.append({int(q) for wp in quiet for q in np.nonzero(np.abs(poles - wp) <= 1e-9 * wp)[0]})
+        if factored is None:
+            self.pole.append(None)
+            return np.nan + 0j
+        wp, i, plane, k = factored
+        self.pole.append((i, plane, k))
+        return finder._damped_pole(wp, i, plane) if finder.damped_any else 1j * wp
 
     def adopt(self, old):
         """Take over the history of ``old`` (a tracker that reached this one's value).
@@ -485,17 +495,7 @@ class _Tracker:
         past = past or [None] * len(roots)
         for r, pk in zip(roots, past):
             r = complex(r)
-            near = finder.poles_near(1j * abs(r.imag), self.blocks[b])
-            factored = next((q for q in near if q[3] >= 1), None)
-            quiet = [wp for wp, _, _, k in near if k == 0] + ([factored[0]] if factored else [])
-            self.ignore.append({int(q) for wp in quiet for q in np.nonzero(np.abs(poles - wp) <= 1e-9 * wp)[0]})
-            sp = np.nan + 0j
-            if factored is None:
-                self.pole.append(None)
-            else:
-                wp, rod_i, plane, k = factored
-                self.pole.append((rod_i, plane, k))
-                sp = 1j * wp
+            sp = self._probe_poles(finder, 1j * abs(r.imag), self.blocks[b], poles)  # (finder undamped)
             self.which = np.append(self.which, b)
             n = len(self.history)
             vals = list(pk)[-(n - 1):] if pk is not None and n > 1 and len(pk) >= n - 1 else [r] * (n - 1)
