@@ -58,6 +58,10 @@ SCHUR_MIN_POINTS = 48
 #: differed by up to 5e-8, and which of them is the better was not settled.
 MODAL_MAX_P = 32.0
 
+#: Along a sweep towards smaller eps, coefficient counts are verified at eps / ANCHOR_RATIO
+#: (DERIVATION.md, "coefficient counts along a sweep").
+ANCHOR_RATIO = 2.0
+
 #: Modal expansions of undamped rods: (eps, rho, beta, n) -> (lambda, residues) or None.
 _MODAL: dict = {}
 
@@ -208,7 +212,9 @@ class RadialRodSolver:
         coefficients agree to :data:`TAIL_TOLERANCE` at s/W = 0 and at
         s/W = pmax exp(j (pi/2 - 0.1)): just off the imaginary axis, where no
         pole amplifies round-off, and at the largest modulus, which sets the
-        resolution. Results are remembered per plane.
+        resolution. Results are remembered per plane, and across solvers of
+        the same (rho, beta, tau W, plane, pmax): DERIVATION.md, "Root finding",
+        radial rods, "coefficient counts along a sweep".
         """
         key = (shift,)
         for pm, n in self._verified.get(key, ()):
@@ -219,11 +225,32 @@ class RadialRodSolver:
         # ~ sqrt(eps), only widens with eps): reuse its n (sweeps of spin or stiffness) when
         # its eps is within a factor 2 (a much stiffer rod's n would cost more than a check)
         gkey = (self.rho, self.beta, self.tau_w, shift, pmax)
-        known = [n for e, n in _VERIFIED.get(gkey, ()) if 0.5 * self.epsilon <= e <= self.epsilon]
+        entries = _VERIFIED.get(gkey, ())
+        known = [n for e, n in entries if 0.5 * self.epsilon <= e <= self.epsilon]
         if known:
             n = min(known)
-            self._verified.setdefault(key, []).append((pmax, n))
-            return n
+        elif any(e > self.epsilon for e, _ in entries):
+            # a sweep towards smaller eps (rising spin, falling stiffness), where no earlier
+            # count applies: verify at the anchor eps_a <= eps on the grid ANCHOR_RATIO^k
+            # instead, so that the next rods down to eps_a reuse the count (one check per
+            # factor ANCHOR_RATIO in eps instead of one per rod; every plane and band of a rod
+            # on the same anchor, hence mostly one n); the anchor's n is at least this rod's
+            # (above)
+            k = np.floor(np.log(self.epsilon) / np.log(ANCHOR_RATIO))
+            anchor = min(float(ANCHOR_RATIO ** k), self.epsilon)
+            try:
+                n = RadialRodSolver(anchor, self.rho, self.beta, self.tau_w)._verify(pmax, shift, gkey)
+            except NumericalError:
+                n = self._verify(pmax, shift, gkey)  # the anchor too thin: this rod's own count
+        else:
+            n = self._verify(pmax, shift, gkey)
+        self._verified.setdefault(key, []).append((pmax, n))
+        self._verified[key].sort()
+        return n
+
+    def _verify(self, pmax: float, shift: float, gkey) -> int:
+        """The smallest n of the 1.5x ladder from the first guess that verifies (n against 2n)
+        at this rod's eps; remembered under ``gkey`` in :data:`_VERIFIED`."""
         # test point 0.1 rad to the right of the imaginary axis: off the (undamped and damped)
         # poles, but not so far that the cable-like solutions grow like exp(|s|/W / sqrt(T))
         # (at 45 degrees they did, and round-off then hid the resolution)
@@ -246,8 +273,6 @@ class RadialRodSolver:
             history.append((n, diff))
             # converged, or at the round-off floor (no longer decreasing, below ROUNDOFF_FLOOR)
             if diff <= TAIL_TOLERANCE or (diff <= ROUNDOFF_FLOOR and diff > 0.3 * prev):
-                self._verified.setdefault(key, []).append((pmax, n))
-                self._verified[key].sort()
                 self._n_guess = n
                 entries = _VERIFIED.setdefault(gkey, [])
                 entries.append((self.epsilon, n))
@@ -359,11 +384,14 @@ class RadialRodSolver:
         if not pmax <= MODAL_MAX_P:
             return False
         pmax = 2.0 ** np.ceil(np.log2(pmax)) if pmax > 0 else 0.0
-        ns = [self.coefficients_needed(pmax, 1.0), self.coefficients_needed(pmax, 0.0)]
-        modal = [self._modal(n) for n in ns]
-        if any(m is None for m in modal):
+        # one expansion for both planes, with the larger of their counts (more coefficients
+        # than a plane needs only resolve it further): one eigendecomposition per rod
+        n = max(self.coefficients_needed(pmax, 1.0), self.coefficients_needed(pmax, 0.0))
+        modal = self._modal(n)
+        if modal is None:
             return False
-        for plane, ((lam, res), shift) in enumerate(zip(modal, (1.0, 0.0))):
+        lam, res = modal
+        for plane, shift in enumerate((1.0, 0.0)):
             c = flat * flat - shift
             with np.errstate(divide="ignore", invalid="ignore"):
                 z = (1.0 / (1.0 + c[:, None] * lam[None, :])) @ res

@@ -8,7 +8,7 @@ import pytest
 
 from spinstab.impedance import ultraspherical as us
 from spinstab.impedance.axial import cantilever_eigenvalues, cantilever_response
-from spinstab.impedance.radial import RadialRodSolver, _operators
+from spinstab.impedance.radial import ROUNDOFF_FLOOR, TAIL_TOLERANCE, RadialRodSolver, _operators
 
 from spinstab.literature import ROTATING_CANTILEVER_TABLE  # Hodges & Rutkowski 1981
 
@@ -355,3 +355,31 @@ def test_undamped_pole_following_equals_the_secant_refinement(monkeypatch):
     p2, ok2 = other.refine_poles(1j * est, planes)
     assert ok.all() and ok2.all()
     np.testing.assert_allclose(p, p2, rtol=1e-14)
+
+
+@pytest.mark.parametrize("rho,beta,tau_w,pmaxes,tol", [
+    (0.0437, 0.31, 0.0, (2.0, 8.0, 32.0), 2 * TAIL_TOLERANCE),   # a wire boom with a probe
+    (0.113, 0.0, 0.0, (2.0, 8.0, 32.0), 2 * TAIL_TOLERANCE),     # bare
+    (0.0437, 0.31, 0.013, (2.0, 8.0, 32.0), 2 * TAIL_TOLERANCE), # damped
+    (0.0611, 2.7, 0.0, (2.0, 8.0), ROUNDOFF_FLOOR),              # heavy tip: at the round-off floor
+])
+def test_counts_reused_along_a_sweep_to_smaller_eps_resolve_every_rod(rho, beta, tau_w, pmaxes, tol):
+    # A spin sweep upwards makes every rod more cable-like than the ones before it; the counts
+    # verified at the anchors eps_a <= eps (DERIVATION.md, "Coefficient counts along a sweep")
+    # must pass each rod's own check: n against 2n at the rod's eps and its verification points
+    # (s/W = 0 and pmax exp(j (pi/2 - 0.1))), to the tolerance of its own verification (its
+    # 2n solve's round-off at the rod's eps: 1.2e-13 measured for the wire boom; a count verified
+    # at 4 eps instead fails by 5e-9 to 4e-7)
+    worst = 0.0
+    for eps in np.geomspace(3e-3, 6e-5, 24):
+        solver = RadialRodSolver(eps, rho, beta, tau_w=tau_w)
+        for pmax in pmaxes:
+            p = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))])
+            for shift in (1.0, 0.0):
+                n = solver.coefficients_needed(pmax, shift)
+                a1, g1 = solver._solve_n(n, p, shift)
+                a2, g2 = solver._solve_n(2 * n, p, shift)
+                z1, z2 = g1 @ a1, g2 @ a2
+                scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
+                worst = max(worst, float(np.max(np.abs(z1 - z2) / scale)))
+    assert worst <= tol
