@@ -819,41 +819,58 @@ def _stacked_operators(rho: float, beta: float, n: int):
     return PR, Q
 
 
+@lru_cache(maxsize=16)
+def _ode_operators(rho: float, beta: float, size: int):
+    """The ODE's operators of eq. 9 with ``size`` coefficients (sparse), for slicing.
+
+    Returns (P, Q, R, S f, M) with P = D4, Q = -S_24 T(x) D2 + S_14 (rho + x) D1,
+    R = S_04 (C^(4) coefficients of T coefficients), S f the C^(4) coefficients of
+    F = 1, rho + x (size x 2, dense), M the multiplication by rho + x in the T basis.
+    Every factor is banded and, but for the multiplications (built exactly on extra
+    coefficients), upper triangular, and D_k maps T_j to C^(k)_(j-k) alone: the
+    first n - 4 rows and n columns of these are the same sums, term by term, as the
+    operators built with n coefficients (bit for bit: tested), so one build per
+    (rho, beta) serves every n.
+    """
+    S = us.conversion_chain(0, 4, size)
+    # T(x) = (rho + 1/2 + beta (1 + rho)) - rho x - x^2/2
+    tension = [rho + 0.5 + beta * (1 + rho), -rho, -0.5]
+    P = us.derivative(4, size).tocsr()
+    Q = (-us.conversion_chain(2, 4, size) @ us.multiplication(2, size, tension) @ us.derivative(2, size)
+         + us.conversion_chain(1, 4, size) @ us.multiplication(1, size, [rho, 1.0]) @ us.derivative(1, size)).tocsr()
+    f = np.zeros((size, 2))
+    f[:, 0] = us.chebyshev_coefficients_of_polynomial([1.0], size)
+    f[:, 1] = us.chebyshev_coefficients_of_polynomial([rho, 1.0], size)
+    return P, Q, S.tocsr(), S @ f, us.multiplication(0, size, [rho, 1.0])
+
+
 @lru_cache(maxsize=256)
 def _operators(rho: float, beta: float, n: int):
     """Spectral operators of eq. 9 for (rho, beta) with n coefficients (independent of eps, s).
 
     Returns (P, Q, R, rhs, g): L(s) = eps~ P + Q + c R; rhs for F = 1, rho + x; functionals
-    <y>, <(rho+x) y>. Cached: spin-rate and stiffness sweeps reuse them.
+    <y>, <(rho+x) y>. Cached: spin-rate and stiffness sweeps reuse them; the ODE rows are
+    sliced from one build with MAX_COEFFICIENTS per (rho, beta) (:func:`_ode_operators`).
     """
-    S = us.conversion_chain(0, 4, n)
-    # T(x) = (rho + 1/2 + beta (1 + rho)) - rho x - x^2/2
-    tension = [rho + 0.5 + beta * (1 + rho), -rho, -0.5]
-    P = us.derivative(4, n).toarray()
-    Q = (-us.conversion_chain(2, 4, n) @ us.multiplication(2, n, tension) @ us.derivative(2, n)
-         + us.conversion_chain(1, 4, n) @ us.multiplication(1, n, [rho, 1.0]) @ us.derivative(1, n)).toarray()
-    R = S.toarray()
+    Pn, Qn, Sn, Sf, M0 = _ode_operators(rho, beta, max(n, MAX_COEFFICIENTS))
     left, right = us.boundary_rows(n)
     # rows 0..3: v(0) = 0, v'(0) = 0, v''(1) = 0, tip condition; then the ODE's first n-4 C^(4) rows
-    P = np.vstack([np.zeros((3, n)), right[3], P[: n - 4]])
-    Q = np.vstack([left[0], left[1], right[2], -beta * (1 + rho) * right[1], Q[: n - 4]])
-    R = np.vstack([np.zeros((3, n)), -beta * right[0], R[: n - 4]])
+    P = np.vstack([np.zeros((3, n)), right[3], Pn[: n - 4, :n].toarray()])
+    Q = np.vstack([left[0], left[1], right[2], -beta * (1 + rho) * right[1], Qn[: n - 4, :n].toarray()])
+    R = np.vstack([np.zeros((3, n)), -beta * right[0], Sn[: n - 4, :n].toarray()])
     scale = np.ones(n)
     scale[:4] = 1.0 / np.maximum(np.abs(np.vstack([left[0], left[1], right[2], right[3]])).max(axis=1), 1.0)
     P *= scale[:, None]
     Q *= scale[:, None]
     R *= scale[:, None]
     # right-hand sides for F = 1 and F = rho + x
-    f = np.zeros((n, 2))
-    f[:, 0] = us.chebyshev_coefficients_of_polynomial([1.0], n)
-    f[:, 1] = us.chebyshev_coefficients_of_polynomial([rho, 1.0], n)
     rhs = np.zeros((n, 2))
     rhs[3] = -beta * np.array([1.0, 1.0 + rho]) * scale[3]
-    rhs[4:] = (S @ f)[: n - 4]
+    rhs[4:] = Sf[: n - 4]
     # mass-weighted functionals <y> and <(rho + x) y>
     w = us.integration_weights(n)
     g0 = (w + beta * right[0]) / (1 + beta)
-    g1 = (us.multiplication(0, n, [rho, 1.0]).T @ w + beta * (1 + rho) * right[0]) / (1 + beta)
+    g1 = (M0[:n, :n].T @ w + beta * (1 + rho) * right[0]) / (1 + beta)
     ops = (P, Q, R, rhs, np.vstack([g0, g1]))
     for a in ops:
         a.flags.writeable = False

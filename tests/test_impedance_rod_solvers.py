@@ -160,6 +160,29 @@ def test_operators_do_not_depend_on_eps_and_are_cached():
     assert _operators(0.25, 0.1, 32) is a and not a[0].flags.writeable
 
 
+@pytest.mark.parametrize("rho,beta", [(0.0, 0.0), (0.05, 0.3), (-0.2, 1.0)])
+@pytest.mark.parametrize("n", [8, 28, 84, 152, 2048])
+def test_operators_sliced_from_one_build_equal_the_n_coefficient_build_bit_for_bit(rho, beta, n):
+    # the ODE rows of eq. 9 built directly with n coefficients (Olver-Townsend: D4 y^(4),
+    # -S_24 T D2 y'', S_14 (rho + x) D1 y', S_04 c y = S_04 F) against the operators
+    # sliced from one build with MAX_COEFFICIENTS coefficients
+    tension = [rho + 0.5 + beta * (1 + rho), -rho, -0.5]
+    S = us.conversion_chain(0, 4, n)
+    Q = (-us.conversion_chain(2, 4, n) @ us.multiplication(2, n, tension) @ us.derivative(2, n)
+         + us.conversion_chain(1, 4, n) @ us.multiplication(1, n, [rho, 1.0]) @ us.derivative(1, n)).toarray()
+    f = np.stack([us.chebyshev_coefficients_of_polynomial([1.0], n),
+                  us.chebyshev_coefficients_of_polynomial([rho, 1.0], n)], axis=1)
+    P_, Q_, R_, rhs, g = _operators(rho, beta, n)
+    assert np.array_equal(P_[4:], us.derivative(4, n).toarray()[:n - 4])
+    assert np.array_equal(Q_[4:], Q[:n - 4])
+    assert np.array_equal(R_[4:], S.toarray()[:n - 4])
+    assert np.array_equal(rhs[4:], (S @ f)[:n - 4])
+    w = us.integration_weights(n)
+    _, right = us.boundary_rows(n)
+    g1 = (us.multiplication(0, n, [rho, 1.0]).T @ w + beta * (1 + rho) * right[0]) / (1 + beta)
+    assert np.array_equal(g[1], g1)
+
+
 def test_unresolvable_cable_limit_is_refused_not_answered():
     # below the documented eps the root boundary layer cannot be resolved with 2048
     # coefficients: a NumericalError that says so, never a silently wrong Z
