@@ -113,7 +113,7 @@ def main():
     sci = scispin()
     sci_speeds = np.linspace(0.3, 2.0, 100)
     # the first sweep of this craft in the process fills the booms' caches (modal expansions,
-    # verified coefficient counts: ~0.5 s); a repeated sweep (e.g. a report's second figure) not
+    # verified coefficient counts: ~0.4 s); a repeated sweep (e.g. a report's second figure) not
     med, mn, sc = timeit(lambda: campbell(sci, sci_speeds, max_frequency=3.0), 1)
     rows.append((f"SciSpin-1 100-speed Campbell 0.3-2 ({sc.full_solves} full, {sc.window_solve_count} windowed, "
                  f"{len(sc.gaps)} gaps), first",
