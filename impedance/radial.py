@@ -255,6 +255,10 @@ class RadialRodSolver:
         # poles, but not so far that the cable-like solutions grow like exp(|s|/W / sqrt(T))
         # (at 45 degrees they did, and round-off then hid the resolution)
         test = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))]) if pmax > 0 else np.zeros(1)
+        # always from the first guess: a ladder started at another plane's or band's count
+        # lacks the rung below, whose difference tells a round-off floor from a slow
+        # convergence, and climbs where round-off grows with n (a heavily tensioned wire:
+        # 164 coefficients verify from the guess, a start at 372 climbed to 1260 and failed)
         n = self._n_guess
         prev = np.inf
         history = []
@@ -271,9 +275,12 @@ class RadialRodSolver:
             zscale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(test) ** 2))[:, None, None]
             diff = float(np.max(np.abs(z1 - z2) / zscale))
             history.append((n, diff))
-            # converged, or at the round-off floor (no longer decreasing, below ROUNDOFF_FLOOR)
-            if diff <= TAIL_TOLERANCE or (diff <= ROUNDOFF_FLOOR and diff > 0.3 * prev):
-                self._n_guess = n
+            # converged, or at the round-off floor (no longer decreasing, below ROUNDOFF_FLOOR),
+            # or below the floor where the next rung (1.5 n) would have no 2n to check against:
+            # n, verified against 2n to the floor, is the best the ladder gives (a heavily
+            # tensioned wire, e.g. eps = 3.9e-6 with a tip of 3.75 rod masses: 6.4e-13 at n = 1020)
+            top = 2 * _round4(1.5 * n) > MAX_COEFFICIENTS
+            if diff <= TAIL_TOLERANCE or (diff <= ROUNDOFF_FLOOR and (diff > 0.3 * prev or top)):
                 entries = _VERIFIED.setdefault(gkey, [])
                 entries.append((self.epsilon, n))
                 del entries[:-64]
@@ -287,7 +294,8 @@ class RadialRodSolver:
         diffs = [d for _, d in history]
         where = (f"radial rod not resolved with {n} Chebyshev coefficients at |s/W| up to {pmax:.3g} "
                  f"(eps = {self.epsilon:.3g}, rho = r/l = {self.rho:.3g}, tip mass ratio m/(mu l) = "
-                 f"{self.beta:.3g}); n vs 2n differ by " + ", ".join(f"{d:.1e}" for d in diffs[-3:]))
+                 f"{self.beta:.3g})" + ("; n vs 2n differ by " + ", ".join(f"{d:.1e}" for d in diffs[-3:])
+                                         if diffs else ""))
         stalled = len(diffs) >= 2 and diffs[-1] > 0.3 * min(diffs[:-1])
         if self.rho > 1e3:
             cause = (f"the rod is {self.rho:.3g} times shorter than its root radius: too short to model as "
@@ -298,8 +306,11 @@ class RadialRodSolver:
         elif stalled:
             cause = "round-off: the n and 2n results stopped converging (ill-conditioned rod parameters)"
         elif self.epsilon < 1e-3 and pmax <= 64:
-            cause = (f"the root boundary layer (width ~ sqrt(eps) = {np.sqrt(self.epsilon):.2g} of the length) "
-                     f"is too thin; eps >= {MIN_EPSILON:g} is supported")
+            t0 = self.rho + 0.5 + self.beta * (1.0 + self.rho)
+            cause = (f"the root boundary layer is too thin: eps >= {MIN_EPSILON:g} is supported for a bare rod "
+                     f"(width ~ sqrt(eps / T0) = {np.sqrt(MIN_EPSILON / 0.5):.1g} of the length), this one's is "
+                     f"{np.sqrt(self.epsilon / t0):.2g} with the root tension T0 = rho + 1/2 + beta (1 + rho) = "
+                     f"{t0:.3g} (a tip mass raises it)")
         else:
             cause = (f"the frequency asked for (|s| up to {pmax:.3g} W) is beyond the range this rod "
                      "resolves; ask for a narrower band")

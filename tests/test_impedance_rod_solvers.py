@@ -406,3 +406,37 @@ def test_counts_reused_along_a_sweep_to_smaller_eps_resolve_every_rod(rho, beta,
                 scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
                 worst = max(worst, float(np.max(np.abs(z1 - z2) / scale)))
     assert worst <= tol
+
+
+def test_heavy_probe_on_a_wire_resolves_in_any_order_of_planes_and_bands():
+    # a 40 m wire boom (0.02 kg/m) with a 3 kg probe at 0.5 rad/s: eps = 6.25e-5, tip 3.75 rod
+    # masses. Its n-vs-2n differences sit at the round-off floor (~1e-13 - 1e-11, which grows
+    # with n); a ladder started from another request's count (164 -> 248 -> 372 -> 840 here)
+    # had climbed to 1260 and refused the rod. Every request in the order a solve makes them
+    # resolves, each count passing the rod's own check at its verification points
+    solver = RadialRodSolver(6.25e-5, 0.025, 3.75)
+    for shift, pmax in [(1.0, 1.0), (0.0, 1.0), (0.0, 2.0), (0.0, 8.0), (1.0, 8.0), (1.0, 16.0), (0.0, 16.0)]:
+        n = solver.coefficients_needed(pmax, shift)
+        p = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))])
+        a1, g1 = solver._solve_n(n, p, shift)
+        a2, g2 = solver._solve_n(2 * n, p, shift)
+        z1, z2 = g1 @ a1, g2 @ a2
+        scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
+        assert np.max(np.abs(z1 - z2) / scale) <= ROUNDOFF_FLOOR
+
+
+def test_rod_at_the_smallest_supported_eps_is_accepted_at_the_top_of_the_ladder():
+    # eps = MIN_EPSILON (documented as resolved) with a light probe: n = 552 against 1104
+    # differs by 2.8e-11, n = 828 against 1656 by 1.4e-13, just above TAIL_TOLERANCE; the
+    # next rung (1244) has no 2n within MAX_COEFFICIENTS, so 828, verified to the round-off
+    # floor, is accepted instead of the rod being refused
+    from spinstab.impedance.radial import MIN_EPSILON
+
+    solver = RadialRodSolver(MIN_EPSILON, 0.025, 0.3)
+    n = solver.coefficients_needed(4.0, 1.0)
+    p = np.array([0.0, 4.0 * np.exp(1j * (0.5 * np.pi - 0.1))])
+    a1, g1 = solver._solve_n(n, p, 1.0)
+    a2, g2 = solver._solve_n(2 * n, p, 1.0)
+    z1, z2 = g1 @ a1, g2 @ a2
+    scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
+    assert np.max(np.abs(z1 - z2) / scale) <= ROUNDOFF_FLOOR

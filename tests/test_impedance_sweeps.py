@@ -162,3 +162,19 @@ def test_scispin_100_speed_sweep_equals_solving_every_speed_from_scratch():
     scratch = campbell(system, speeds, max_frequency=3.0, check_every=1)
     missing, nut = _same_roots(cont, scratch)
     assert missing == 0 and nut <= 1e-9
+
+
+@pytest.mark.slow
+def test_wire_booms_with_heavy_probes_sweep_finishes_and_equals_solving_every_speed():
+    # four 40 m wire booms (0.02 kg/m, EI 0.8 N m^2) with 3 kg probes (3.75 rod masses), 0.5-2
+    # rad/s: eps 6.25e-5 -> 3.9e-6 with a root tension of 4.4 mu l^2 W^2. A coefficient ladder
+    # started from another request's count had climbed into round-off and refused the rod:
+    # the sweep aborted (the band's solve at 2 rad/s) or left 0.5 rad/s a gap
+    rods = tuple(Rod("radial", 40.0, 0.02, 0.8, root=1.0, azimuth_deg=a, tip_mass=3.0) for a in (0, 90, 180, 270))
+    system = System(1.0, Body(500.0, (400.0, 400.0, 450.0)), rods, name="heavy probes")
+    speeds = np.linspace(0.5, 2.0, 6)
+    cont = campbell(system, speeds)
+    assert cont.gaps == []
+    scratch = campbell(system, speeds, check_every=1)
+    missing, nut = _same_roots(cont, scratch)
+    assert missing == 0 and nut <= 1e-9
