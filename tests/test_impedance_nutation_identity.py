@@ -83,6 +83,25 @@ def test_scispin_undamped_nutation_is_continuous_through_the_limit():
         assert signed(full) == pytest.approx(fi, rel=1e-7, abs=1e-10)
 
 
+@pytest.mark.xfail(strict=True, reason="known limitation (impedance/DERIVATION.md, 'The nutation mode on both "
+                   "sides of the limit'): below the limit the homotopy from the rigid craft names the upper "
+                   "of two hub modes next to a soft mast; the definition from the critical hub I3 is not built")
+def test_nutation_is_continuous_through_the_limit_next_to_a_soft_axial_mast():
+    # an oblate craft with one soft axial mast (2 m, 1 kg/m, EI 8 N m^2; its critical spin 2.486
+    # rad/s, just above the stability limit 2.420 rad/s): the mode K governs descends
+    # continuously to zero at the limit (0.655, 0.737, 0.711, 0.537, 0.202, 0.0187 rad/s at
+    # 1, 1.4, 1.5, 1.8, 2.2, 2.4 rad/s) and is the growing retrograde root beyond it; the
+    # homotopy from the rigid craft names the upper branch from 1.5 rad/s on (1.497 -> 1.994),
+    # so the reported nutation jumps by ~0.8 rad/s between 1.4 and 1.5 rad/s and again at the limit
+    body = Body(200.0, (100.0, 100.0, 180.0))
+    mast = (Rod("axial", 2.0, 1.0, 8.0, root=0.5, direction="+3"),)
+    speeds = [1.0, 1.4, 1.5, 1.8, 2.2, 2.4, 2.43]
+    f = np.array([signed(natural_frequencies(System(w, body, mast), max_frequency=4.0).nutation) for w in speeds])
+    # prograde below the limit, retrograde beyond, and no jump to another branch
+    assert np.all(f[:-1] > 0) and f[-1] < 0
+    assert np.abs(np.diff(f)).max() < 0.4
+
+
 def probesat(spin_rate, damping=0.02):
     """ProbeSat (a craft no model was tuned to): four 40 m wire booms with probes (eps ~ 1e-5 at
     0.8 rad/s), an axial mast with a 3 kg tip (critical spin ~0.87 rad/s), a 30 N m s wheel,
