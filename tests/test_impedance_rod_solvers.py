@@ -380,6 +380,18 @@ def test_undamped_pole_following_equals_the_secant_refinement(monkeypatch):
     np.testing.assert_allclose(p, p2, rtol=1e-14)
 
 
+def _n_against_2n(solver, n, pmax, shift):
+    """The rod's own check of a count n: the largest difference of the deflection integrals with
+    n and 2n coefficients at its verification points s/W = 0, pmax exp(j (pi/2 - 0.1)), relative
+    to max(|Z|, 1 / (1 + |s/W|^2)) (RadialRodSolver.coefficients_needed)."""
+    p = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))])
+    a1, g1 = solver._solve_n(n, p, shift)
+    a2, g2 = solver._solve_n(2 * n, p, shift)
+    z1, z2 = g1 @ a1, g2 @ a2
+    scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
+    return float(np.max(np.abs(z1 - z2) / scale))
+
+
 @pytest.mark.parametrize("rho,beta,tau_w,pmaxes,tol", [
     (0.0437, 0.31, 0.0, (2.0, 8.0, 32.0), 2 * TAIL_TOLERANCE),   # a wire boom with a probe
     (0.113, 0.0, 0.0, (2.0, 8.0, 32.0), 2 * TAIL_TOLERANCE),     # bare
@@ -397,14 +409,9 @@ def test_counts_reused_along_a_sweep_to_smaller_eps_resolve_every_rod(rho, beta,
     for eps in np.geomspace(3e-3, 6e-5, 24):
         solver = RadialRodSolver(eps, rho, beta, tau_w=tau_w)
         for pmax in pmaxes:
-            p = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))])
             for shift in (1.0, 0.0):
                 n = solver.coefficients_needed(pmax, shift)
-                a1, g1 = solver._solve_n(n, p, shift)
-                a2, g2 = solver._solve_n(2 * n, p, shift)
-                z1, z2 = g1 @ a1, g2 @ a2
-                scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
-                worst = max(worst, float(np.max(np.abs(z1 - z2) / scale)))
+                worst = max(worst, _n_against_2n(solver, n, pmax, shift))
     assert worst <= tol
 
 
@@ -417,12 +424,7 @@ def test_heavy_probe_on_a_wire_resolves_in_any_order_of_planes_and_bands():
     solver = RadialRodSolver(6.25e-5, 0.025, 3.75)
     for shift, pmax in [(1.0, 1.0), (0.0, 1.0), (0.0, 2.0), (0.0, 8.0), (1.0, 8.0), (1.0, 16.0), (0.0, 16.0)]:
         n = solver.coefficients_needed(pmax, shift)
-        p = np.array([0.0, pmax * np.exp(1j * (0.5 * np.pi - 0.1))])
-        a1, g1 = solver._solve_n(n, p, shift)
-        a2, g2 = solver._solve_n(2 * n, p, shift)
-        z1, z2 = g1 @ a1, g2 @ a2
-        scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
-        assert np.max(np.abs(z1 - z2) / scale) <= ROUNDOFF_FLOOR
+        assert _n_against_2n(solver, n, pmax, shift) <= ROUNDOFF_FLOOR
 
 
 def test_rod_at_the_smallest_supported_eps_is_accepted_at_the_top_of_the_ladder():
@@ -434,9 +436,4 @@ def test_rod_at_the_smallest_supported_eps_is_accepted_at_the_top_of_the_ladder(
 
     solver = RadialRodSolver(MIN_EPSILON, 0.025, 0.3)
     n = solver.coefficients_needed(4.0, 1.0)
-    p = np.array([0.0, 4.0 * np.exp(1j * (0.5 * np.pi - 0.1))])
-    a1, g1 = solver._solve_n(n, p, 1.0)
-    a2, g2 = solver._solve_n(2 * n, p, 1.0)
-    z1, z2 = g1 @ a1, g2 @ a2
-    scale = np.maximum(np.abs(z2).max(axis=(1, 2)), 1.0 / (1.0 + np.abs(p) ** 2))[:, None, None]
-    assert np.max(np.abs(z1 - z2) / scale) <= ROUNDOFF_FLOOR
+    assert _n_against_2n(solver, n, 4.0, 1.0) <= ROUNDOFF_FLOOR
