@@ -62,6 +62,10 @@ MODAL_MAX_P = 32.0
 #: (DERIVATION.md, "coefficient counts along a sweep").
 ANCHOR_RATIO = 2.0
 
+#: A rod's modal expansion is built for a batch of at least this many points, or at its
+#: second evaluation (one LU per point before).
+MODAL_MIN_POINTS = 16
+
 #: Modal expansions of undamped rods: (eps, rho, beta, n) -> (lambda, residues) or None.
 _MODAL: dict = {}
 
@@ -98,6 +102,7 @@ class RadialRodSolver:
         self._verified = {}
         self._decoupled_cache = {}
         self._schur = {}
+        self._z_calls = 0
         t0 = rho + 0.5 + beta * (1.0 + rho)
         if t0 <= 0:
             raise NumericalError(f"radial rod with rho = {rho:g}, tip ratio {beta:g} has no tension "
@@ -366,7 +371,13 @@ class RadialRodSolver:
         p = np.asarray(p, dtype=complex)
         flat = p.reshape(-1)
         out = np.empty((flat.size, 8), dtype=complex)
-        if self.tau_w == 0.0 and flat.size and self._z_modal(flat, out):
+        if self.tau_w == 0.0 and flat.size:
+            self._z_calls += 1
+        # the expansion once it exists, or once it pays: a batch of points or a second call
+        # (a margin matrix at s = 0 is one point per rod, where one LU costs a fraction of
+        # the eigendecomposition: 4 ms against 0.13 s at n = 450)
+        build = flat.size >= MODAL_MIN_POINTS or self._z_calls > 1
+        if self.tau_w == 0.0 and flat.size and self._z_modal(flat, out, build):
             return out.reshape(p.shape + (8,))
         both = self._solve_both(flat)
         for plane, shift in ((0, 1.0), (1, 0.0)):
@@ -379,7 +390,7 @@ class RadialRodSolver:
             out[:, 4 * plane + 3] = a[:, :, 1] @ g[1]
         return out.reshape(p.shape + (8,))
 
-    def _z_modal(self, flat, out) -> bool:
+    def _z_modal(self, flat, out, build: bool = True) -> bool:
         """Z1..Z8 of an undamped rod from its modal expansion (in place; False: not used).
 
         DERIVATION.md, "Root finding (solve.py, tracking.py)": radial rods, the modal expansion.
@@ -389,7 +400,8 @@ class RadialRodSolver:
         eigendecomposition per (eps, rho, beta, n), :meth:`_modal`), instead of one LU
         (O(n^3)) or one back substitution (O(n^2)) per point. False (the solves as
         before) where the expansion is unavailable, a point sits on a pole (the LU
-        path then reports it) or |s/W| exceeds :data:`MODAL_MAX_P`.
+        path then reports it), |s/W| exceeds :data:`MODAL_MAX_P`, or the expansion is not
+        built yet and ``build`` is False.
         """
         pmax = float(np.abs(flat).max())
         if not pmax <= MODAL_MAX_P:
@@ -398,6 +410,8 @@ class RadialRodSolver:
         # one expansion for both planes, with the larger of their counts (more coefficients
         # than a plane needs only resolve it further): one eigendecomposition per rod
         n = max(self.coefficients_needed(pmax, 1.0), self.coefficients_needed(pmax, 0.0))
+        if not build and (self.epsilon, self.rho, self.beta, n) not in _MODAL:
+            return False
         modal = self._modal(n)
         if modal is None:
             return False
