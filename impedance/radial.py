@@ -66,8 +66,10 @@ ANCHOR_RATIO = 2.0
 #: second evaluation (one LU per point before).
 MODAL_MIN_POINTS = 16
 
-#: Modal expansions of undamped rods: (eps, rho, beta, n) -> (lambda, residues) or None.
+#: Modal expansions of undamped rods: (eps, rho, beta, n) -> (lambda, residues) or None,
+#: at most MODAL_CACHE_SIZE (a few kB each).
 _MODAL: dict = {}
+MODAL_CACHE_SIZE = 1024
 
 #: Verified coefficient counts shared between solvers: (rho, beta, tau W, plane shift,
 #: |s/W| bound) -> [(eps, n), ...].
@@ -456,7 +458,8 @@ class RadialRodSolver:
         with x_k = V e_k and z_k = e_k^T V^-1 M^-1 (M and R used as they are, B not
         formed): the poles then equal the Halley-refined decoupled frequencies to
         ~1e-15. Cached per (eps, rho, beta, n) across solvers (the damped and undamped
-        models of an undamped system build equal solvers). None where the expansion
+        models of an undamped system build equal solvers; the :data:`MODAL_CACHE_SIZE` most
+        recently built are kept). None where the expansion
         does not reproduce the LU solve to 1e-13 (relative to |Z|) at p = 0.5 j and
         2 j, or the eigendecomposition fails.
         """
@@ -491,8 +494,10 @@ class RadialRodSolver:
                 result = (lam, res)
         except (np.linalg.LinAlgError, NumericalError):
             result = None
-        if len(_MODAL) > 256:
-            _MODAL.clear()
+        # least recently built first out (a clear-all had dropped a sweep's own expansions when
+        # an earlier sweep of another craft had filled the table: rebuilt at its checkpoints)
+        while len(_MODAL) >= MODAL_CACHE_SIZE:
+            del _MODAL[next(iter(_MODAL))]
         _MODAL[key] = result
         return result
 
