@@ -123,6 +123,9 @@ class CampbellResult:
     def plot(self, ax=None, critical=(), rod_critical=None):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
 
+        The colour scale is symmetric about 0 and at least 1e-9 times the largest frequency or
+        spin rate (growth rates below that are round-off and shown grey).
+
         ``critical``: spin rates of stability limits (rad/s) to mark. ``rod_critical``:
         ``{rod index: spin rate}`` at which axial rods turn supercritical
         (:func:`spinstab.derived.axial_critical_spin_rates`): marked, and the nutation
@@ -138,7 +141,10 @@ class CampbellResult:
         w = np.concatenate([[sr] * len(rs) for sr, rs in zip(self.spin_rates, self.roots)])
         f = np.concatenate([[r.frequency for r in rs] for rs in self.roots])
         g = np.concatenate([[r.growth_rate for r in rs] for rs in self.roots])
-        lim = max(np.abs(g).max(), 1e-300)
+        # colour scale at least 1e-9 of the largest frequency or spin rate: the round-off in
+        # Re s of an undamped craft's roots (~1e-13 of |s|) stays grey instead of being painted
+        # as growth and decay (every undamped root shown at +-2e-13 1/s had been coloured)
+        lim = max(np.abs(g).max(initial=0.0), 1e-9 * max(np.abs(f).max(initial=0.0), np.max(self.spin_rates)), 1e-300)
         sc = ax.scatter(w, f, c=g, cmap="coolwarm", norm=TwoSlopeNorm(0.0, -lim, lim), s=8)
         speeds = np.asarray(self.spin_rates, dtype=float)
         nut = np.array([n.frequency for n in self.nutation])

@@ -601,3 +601,21 @@ def test_campbell_plot_breaks_the_nutation_line_at_an_axial_rods_critical_spin()
     assert x[gap - 1] < wc < x[gap + 1]
     assert any(ln.get_label().startswith("axial rod 0 critical spin") and ln.get_xdata()[0] == wc
                for ln in ax.get_lines())
+
+
+def test_campbell_plot_shows_an_undamped_crafts_round_off_as_grey_and_damped_growth_in_colour():
+    # undamped roots carry Re s ~ 1e-13 |s| of round-off: the colour scale (symmetric about 0)
+    # reaches at least 1e-9 of the largest frequency, so they are drawn at its centre (grey), while
+    # a damped craft's growth rates set the scale themselves
+    from spinstab.impedance import CampbellResult, NutationMode, Root
+
+    speeds = np.array([1.0, 2.0])
+
+    def result(g):
+        return CampbellResult(speeds, [[Root(complex(g, 0.5)), Root(complex(-g, 1.5))] for _ in speeds],
+                              [NutationMode(0.5, g, "prograde")] * 2)
+    # 1e-9 of the largest spin rate (2 rad/s) or frequency (1.5 rad/s)
+    for g, vmax in ((2e-13, 2e-9), (3e-3, 3e-3)):
+        fig = result(g).plot()
+        (sc,) = fig.axes[0].collections
+        assert sc.norm.vmax == pytest.approx(vmax) and sc.norm.vmin == pytest.approx(-vmax)
