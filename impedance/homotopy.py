@@ -38,8 +38,7 @@ from __future__ import annotations
 import numpy as np
 from scipy.linalg import lapack
 
-#: largest number of evaluations of A in one branch search
-MAX_EVALUATIONS = 40
+from ..branch import MAX_EVALUATIONS, _march, _others, _pick, _sample
 
 
 class ElasticPencil:
@@ -63,7 +62,8 @@ class ElasticPencil:
         s = complex(s)
         if s not in self._cache:
             self.evaluations += 1
-            self.prefill_block(s, self.model.active(s, 0.0), self.model.active(s))
+            A = self.model.active(s)
+            self.prefill_block(s, self._first(s), A)
         return self._cache[s]
 
     def evaluate(self, points):
@@ -72,10 +72,14 @@ class ElasticPencil:
         if not pts:
             return
         full = self.model.active(np.array(pts))
-        rig = self.model.active(np.array(pts), 0.0)
+        first = self._first(np.array(pts))
         self.evaluations += 1
-        for z, a_r, a in zip(pts, rig, full):
-            self.prefill_block(z, a_r, a)
+        for k, (z, a) in enumerate(zip(pts, full)):
+            self.prefill_block(z, None if first is None else first[k], a)
+
+    def _first(self, s):
+        """The pencil's first matrix at s (scalar or 1-d) on all active dofs: A_r (the rigid composite)."""
+        return self.model.active(s, 0.0)
 
     def prefill_block(self, s, Ar, A):
         """Keep A_r and A at s, given on all active dofs (from a batch evaluated here or by the caller)."""
@@ -171,64 +175,6 @@ def _pencil_2x2(Ar, N):
     return g, vr
 
 
-def _pick(ev, predicted):
-    """Index of the eigenvalue nearest the predicted one."""
-    return int(np.argmin(np.abs(ev - predicted)))
-
-
-def _others(ev, k):
-    return np.delete(ev, k)
-
-
-def _sample(w, ev, k):
-    """A branch sample: omega, the chosen eigenvalue, the others' distance to it and how many lie below."""
-    g = ev[k]
-    o = _others(ev, k)
-    real = np.abs(o.imag) <= 1e-9 * (1 + np.abs(o))
-    return dict(w=w, g=g, ev=ev, k=k, sep=float(np.min(np.abs(o - g))) if o.size else np.inf,
-                below=int(np.sum(real & (o.real < g.real))))
-
-
-def _links(a, b):
-    """Whether the branch is followed unambiguously from sample a to sample b (see :func:`_sample`).
-
-    It moves by at most a quarter of its distance to every other eigenvalue at
-    both samples, and as many real eigenvalues lie below it at both.
-    """
-    return abs(b["g"] - a["g"]) <= 0.25 * min(a["sep"], b["sep"]) and a["below"] == b["below"]
-
-
-def _inverse_interpolation(samples, w0, dphi, level=1.0):
-    """omega at phi = level from omega(phi) interpolated through the (up to 4) samples nearest it.
-
-    With the rigid sample (phi = 0) alone: Newton's step with d phi / d omega
-    = dphi there; with it and one other: the quadratic with that slope at
-    phi = 0 (Hermite).
-    """
-    pts = sorted(samples, key=lambda x: abs(x["g"].real - level))
-    phis, ws = [], []
-    for x in pts:  # distinct nodes (the last iterates can agree to round-off)
-        if all(abs(x["g"].real - p) > 1e-12 for p in phis):
-            phis.append(x["g"].real)
-            ws.append(x["w"])
-        if len(phis) == 4:
-            break
-    phis, ws = np.array(phis), np.array(ws)
-    if phis.size == 2 and np.any(phis == 0.0):
-        k = int(np.argmax(phis != 0.0))
-        c = (ws[k] - w0 - phis[k] / dphi) / phis[k] ** 2
-        return float(w0 + level / dphi + c * level ** 2)
-    if phis.size == 1:
-        return float(ws[0] + (level - phis[0]) / dphi)
-    # Neville's scheme at phi = level
-    p = ws.astype(float).copy()
-    n = p.size
-    for m in range(1, n):
-        for i in range(n - m):
-            p[i] = ((level - phis[i + m]) * p[i] - (level - phis[i]) * p[i + 1]) / (phis[i] - phis[i + m])
-    return float(p[0])
-
-
 def nutation_branch(pencil: ElasticPencil, w0: float, tol: float = 1e-13):
     """omega* (rad/s) with phi(omega*) = 1 on the real branch through (w0, 0), or None.
 
@@ -239,7 +185,7 @@ def nutation_branch(pencil: ElasticPencil, w0: float, tol: float = 1e-13):
     March: from the sample with the largest phi < 1 (the front) towards the
     level min(1, phi_front + step) (step 1 at first: straight for the root),
     omega predicted by inverse interpolation; a sample that does not link to
-    the front (:func:`_links`) or does not advance is discarded and the step
+    the front (``spinstab.branch._links``) or does not advance is discarded and the step
     halved (doubled again after a success). Once a sample passes phi = 1 the
     bracket is refined by inverse interpolation, every new sample linked to
     both ends of its bracket, to ``tol`` (relative, in omega).
@@ -257,66 +203,47 @@ def nutation_branch(pencil: ElasticPencil, w0: float, tol: float = 1e-13):
         return None
     samples = [_sample(w0, ev0, k0)]
     samples[0]["g"] = 0.0 + 0j  # (exactly, by construction)
+    return _march(pencil, samples, w0, dphi, tol)
 
-    def sample(w, predicted):
-        if not (w > 0) or not np.isfinite(w) or pencil.evaluations >= MAX_EVALUATIONS:
-            return None
-        ev = pencil.eigenvalues(1j * w)
-        if not ev.size:
-            return None
-        x = _sample(w, ev, _pick(ev, predicted))
-        if abs(x["g"].imag) > 1e-9 * (1 + abs(x["g"])):
-            return None  # the branch is not real here: the path left the axis
-        return x
 
-    def phi(x):
-        return x["g"].real
+class CriticalPencil(ElasticPencil):
+    """(A_c(s), A_c(s) - A(s)) on a block, A_c the craft with its composite I3 shifted by ``delta``.
 
-    front, hi, step = samples[0], None, 1.0
-    while True:
-        best = min(samples, key=lambda x: abs(phi(x) - 1.0))
-        w1 = _inverse_interpolation(samples, w0, dphi, 1.0)
-        if best is not samples[0] and (abs(w1 - best["w"]) <= tol * best["w"] or abs(phi(best) - 1.0) <= 1e-15):
-            w = best["w"]  # the next correction is below the tolerance
-            break
-        second = min((abs(x["w"] - best["w"]) for x in samples if x is not best), default=np.inf)
-        if abs(w1 - best["w"]) <= 1e-9 * best["w"] and second <= 1e-4 * best["w"]:
-            # interpolation through nodes this close to the root: its error (the product of
-            # the nodes' distances, ~ 1e-13 relative and less) is below the tolerance
-            w = w1
-            break
-        if pencil.evaluations >= MAX_EVALUATIONS or step < 1e-3:
-            return None
-        if hi is None:  # march towards phi = 1 from the front
-            level = min(1.0, phi(front) + step)
-            w = w1 if level == 1.0 else _inverse_interpolation(samples, w0, dphi, level)
-            cap = 0.9 * front["w"]  # at most 90% of the front's frequency in one step
-            w = float(np.clip(w, front["w"] - cap, front["w"] + cap))
-        else:  # refine the bracket (front, hi)
-            level = 1.0
-            a, b = sorted((front["w"], hi["w"]))
-            w = w1 if a < w1 < b else 0.5 * (a + b)
-        x = sample(w, level)
-        if x is None:
-            if not (w > 0) or pencil.evaluations >= MAX_EVALUATIONS or hi is not None:
-                return None
-            step /= 2
-            continue
-        direction = np.sign(front["w"] - w0) if front is not samples[0] else np.sign(dphi)
-        if hi is None:
-            ok = phi(x) > phi(front) and np.sign(x["w"] - front["w"]) == direction and _links(front, x)
-            if not ok:
-                step /= 2
-                continue
-            step = min(1.0, 2 * step)
-        elif not (_links(front, x) and _links(x, hi) and phi(front) <= phi(x) <= phi(hi)):
-            return None
-        samples.append(x)
-        if phi(x) >= 1.0:
-            hi = x
-        else:
-            front = x
-    return w, samples
+    A is affine in I3 (dA/dI3 = D: W at (Omega1, Omega2), -W at (Omega2, Omega1), s at
+    (Omega3, Omega3)), so A_c = A + delta D and A_c x = g (A_c - A) x <=> (A + (1 - g) delta D) x
+    = 0: g = 1 is the craft itself, g = 0 the craft at I3 + delta. With delta the shift that makes
+    K singular (the stability limit), the nutation is the root at g = 1 on the branch that leaves
+    g = 0 at s = 0 (DERIVATION.md, "The nutation below the limit: from the critical hub inertia").
+    """
+
+    #: the branch followed stays in (0, 1) (:func:`_sample`)
+    positive_branch = True
+
+    def __init__(self, model, block, delta):
+        super().__init__(model, block)
+        self.delta = float(delta)
+        dofs = np.array(model.dofs)[self.pos]
+        idx = {d: k for k, d in enumerate(dofs)}
+        self._entries = [(idx[a], idx[b], c) for a, b, c in ((0, 1, "W"), (1, 0, "-W"), (2, 2, "s"))
+                         if a in idx and b in idx]
+
+    def unit_shift(self, s):
+        """D(s) = dA/dI3 on the block (rad/s)."""
+        W = self.model.system.spin_rate
+        n = len(self.pos)
+        Dm = np.zeros((n, n), dtype=complex)
+        for i, j, c in self._entries:
+            Dm[i, j] = {"W": W, "-W": -W, "s": complex(s)}[c]
+        return Dm
+
+    def _first(self, s):
+        return None  # A_c is built from A (prefill_block)
+
+    def prefill_block(self, s, Ar, A):
+        if len(self._cache) > 16:
+            self._cache.pop(next(iter(self._cache)))
+        Ab = np.asarray(A)[self._ix]
+        self._cache[complex(s)] = (Ab + self.delta * self.unit_shift(s), Ab)
 
 
 def _linked(pencil, z, last):

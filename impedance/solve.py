@@ -601,6 +601,24 @@ class RootFinder:
         out[far], ok[far] = t, tok
         return out, ok
 
+    def defining_nutation_root(self):
+        """The undamped root that carries the nutation's name in a full solve (rad/s, complex).
+
+        DERIVATION.md, "The nutation mode on both sides of the limit". Below the limit
+        (K > 0, every rod subcritical) the root reached from s = 0 at the critical hub
+        inertia (:func:`.homotopy.critical_branch`: continuous through the limit, where it
+        is at the origin), where that branch is followed; otherwise, and beyond the limit,
+        the homotopy from the rigid craft (:meth:`nutation_root`).
+        """
+        st = stability(self.system, model=self.undamped)
+        block = next(b for b in self.blocks if 0 in b)
+        pencil = _critical_pencil(self.undamped, block, st)
+        if pencil is not None:
+            found = critical_branch_of(pencil, st, self.system, 1e-10)
+            if found is not None:
+                return complex(0.0, found[0])
+        return self.nutation_root()
+
     def nutation_root(self, steps=4):
         """Continue the rigid-body nutation root in the elastic scale 0 -> 1 (undamped).
 
@@ -731,7 +749,7 @@ class RootFinder:
         # the root continued from the rigid-body nutation as the rods' elastic parts are
         # switched on (the nutation below the limit); appended if the scan lacks it
         try:
-            cont = self.nutation_root()
+            cont = self.defining_nutation_root()
             cont = complex(abs(cont.real), abs(cont.imag))
         except NumericalError:
             cont = None
@@ -927,6 +945,29 @@ def _nutation_beyond_limit(system, undamped, st, block) -> NutationMode | None:
     return NutationMode(frequency=float(x.imag), growth_rate=float(x.real), direction=direction)
 
 
+def _critical_pencil(model, block, st):
+    """The critical-inertia pencil (homotopy.py) on the nutation's block, or None.
+
+    Below the limit only (K > 0, every rod subcritical): the shift of I3 to the limit is
+    -lambda_min(K) (:func:`spinstab.branch.critical_delta`).
+    """
+    from ..branch import critical_delta
+    from .homotopy import CriticalPencil
+
+    if st.margin <= 0.0 or st.supercritical_rods:
+        return None
+    delta = critical_delta(st.margin_matrix)
+    return CriticalPencil(model, block, delta) if delta < 0 else None
+
+
+def critical_branch_of(pencil, st, system, tol):
+    """:func:`homotopy.critical_branch` from the quasi-static estimate of the nutation."""
+    from ..branch import critical_branch
+
+    est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, system.spin_rate)
+    return critical_branch(pencil, abs(est), tol=tol)
+
+
 def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMode | None:
     """The nutation of a craft below its limit as a branch of the elastic-scale pencil (homotopy.py).
 
@@ -940,14 +981,22 @@ def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMo
     hub share >= 0.5, decaying). None where any step is ambiguous (the caller
     then continues in g with a root solve per step).
     """
-    from .homotopy import ElasticPencil, damped_branch, nutation_branch
+    from .homotopy import CriticalPencil, ElasticPencil, damped_branch, nutation_branch
 
     W = system.spin_rate
-    if pencil is None or st.margin <= 0.0 or st.supercritical_rods:
+    if st.margin <= 0.0 or st.supercritical_rods:
         return None
     damped_any = any(r.damping > 0 for r in system.rods)
     # damped: the undamped root only anchors the damped one (which is refined to 1e-13)
-    found = nutation_branch(pencil, w0, tol=1e-4 if damped_any else 1e-13)
+    tol = 1e-4 if damped_any else 1e-13
+    critical = _critical_pencil(undamped, block, st)
+    found = critical_branch_of(critical, st, system, tol) if critical is not None else None
+    if found is not None:
+        pencil, make = critical, (lambda model: CriticalPencil(model, block, critical.delta))
+    elif pencil is not None:
+        # the branch from the critical inertia not followed: the homotopy from the rigid craft
+        found = nutation_branch(pencil, w0, tol=tol)
+        make = (lambda model: ElasticPencil(model, block))
     if found is None:
         return None
     w_star, samples = found
@@ -956,7 +1005,7 @@ def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMo
     if v is None or _transverse_share(v, undamped) < 0.5:
         return None
     if damped_any:
-        got = damped_branch(ElasticPencil(ImpedanceModel(system), block), anchor)
+        got = damped_branch(make(ImpedanceModel(system)), anchor)
         if got is None:
             return None
         x, v = got
@@ -1012,7 +1061,7 @@ def _nutation(system) -> NutationMode:
     st = stability(system, model=finder.undamped)
     unstable = st.margin <= 0.0
     try:
-        cont = finder.nutation_root()
+        cont = finder.defining_nutation_root()
     except NumericalError:
         return natural_frequencies(system).nutation
     D = _plain(CharacteristicFunction(finder.undamped))

@@ -751,6 +751,31 @@ class ModalModel:
 
         return rigid_nutation_root(self.system)
 
+    def _critical_nutation(self):
+        """Below the limit: omega* (rad/s) of the nutation on the branch from the critical hub
+        inertia (:func:`spinstab.branch.critical_branch` on the undamped model's A~), else None."""
+        from dataclasses import replace as _replace
+        from .. import branch as _branch
+        from .. import nutation as _nut
+
+        if not self.n:
+            return None
+        st = self.stability()
+        if st.margin <= 0.0 or st.supercritical_rods:
+            return None
+        und = self if all(r.damping == 0 for r in self.system.rods) else ModalModel(
+            _replace(self.system, rods=tuple(_replace(r, damping=0.0) for r in self.system.rods)),
+            modes=self.modes, basis=self.basis)
+        try:
+            delta = _branch.critical_delta(st.margin_matrix)
+            if not delta < 0:
+                return None
+            est = _nut.quasi_static_nutation(st.margin_matrix, self.J0, self.system.spin_rate)
+            found = _branch.critical_branch(_CriticalPencil(und, delta), abs(est), tol=1e-10)
+        except (np.linalg.LinAlgError, ValueError):
+            return None
+        return None if found is None else found[0]
+
     def nutation(self, compare_plain: bool = True, steps: int = 16) -> NutationResult:
         """The nutation root, refined to relative accuracy.
 
@@ -782,12 +807,16 @@ class ModalModel:
         NutationResult
         """
         W = self.system.spin_rate
-        s = self.rigid_nutation_root()
+        # below the limit the nutation is the root reached from s = 0 at the critical hub
+        # inertia (the exact model's definition, spinstab.branch): on the undamped model's
+        # A~, then refined on this one's; else the continuation from the rigid body
+        crit = self._critical_nutation()
+        s = complex(0.0, crit) if crit is not None else self.rigid_nutation_root()
         if abs(s) < 1e-9 * W:
             s = complex(0.0, 1e-6 * W)
         if s.imag == 0.0:
             s = complex(s.real, 1e-9 * abs(s))  # complex Newton may leave the real axis
-        g, dg, it = 0.0, 1.0 / steps, 0
+        g, dg, it = (1.0 if crit is not None else 0.0), 1.0 / steps, 0
         x_prev = self._null_vector(s, 0.0)
         slope = 0.0  # ds/dg of the last accepted step (secant predictor)
         while g < 1.0:
@@ -1026,3 +1055,36 @@ class ModalModel:
                 out.append({"rod": rb.index, "plane": "axial",
                             "frequencies": sorted(np.r_[np.abs(wn - W), wn + W].tolist())})
         return out
+
+
+class _CriticalPencil:
+    """(A~_c(s), A~_c(s) - A~(s)) of an undamped N-mode model, A~_c = A~ + delta dA~/dI3 (``unit_shift``).
+
+    dA~/dI3: W at (Omega1, Omega2), -W at (Omega2, Omega1) (the gyroscopic terms), 1 at
+    (Omega3, Omega3) (s I3 with the Omega3 column divided by s), as the exact model's
+    (:class:`spinstab.impedance.homotopy.CriticalPencil`). For :mod:`spinstab.branch`.
+    """
+
+    positive_branch = True
+
+    def __init__(self, model, delta):
+        self.model, self.delta, self.evaluations, self._ev = model, float(delta), 0, {}
+
+    def unit_shift(self, s):
+        W = self.model.system.spin_rate
+        D = np.zeros((self.model.h, self.model.h), dtype=complex)
+        D[0, 1], D[1, 0], D[2, 2] = W, -W, 1.0
+        return D
+
+    def eigenvalues(self, s):
+        s = complex(s)
+        if s not in self._ev:
+            from scipy.linalg import lapack
+
+            self.evaluations += 1
+            At = self.model._reduced(s)[0]
+            N = self.delta * self.unit_shift(s)
+            alpha, beta, _, _, _, info = lapack.zggev(At + N, N, compute_vl=0, compute_vr=0)
+            ok = (np.abs(beta) > 1e-14 * np.abs(alpha)) if info == 0 else np.zeros(0, bool)
+            self._ev[s] = alpha[ok] / beta[ok] if info == 0 else np.zeros(0, complex)
+        return self._ev[s]

@@ -95,7 +95,9 @@ def identify(s, share, growing, unstable: bool, continued: int | None = None,
     unstable : bool
         K not positive definite (Kulla's verdict without the rod test).
     continued : int, optional
-        Index of the root continued from the rigid composite's nutation.
+        Index of the root that carries the name by continuation: below the limit the
+        root reached from s = 0 at the critical hub inertia (:mod:`spinstab.branch`),
+        else the one continued from the rigid composite's nutation.
     estimate : complex, optional
         :func:`quasi_static_nutation`, used to choose among several
         candidates of the right kind.

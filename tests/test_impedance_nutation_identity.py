@@ -16,7 +16,7 @@ import numpy as np
 import pytest
 
 from spinstab import Body, Rod, Rotor, System
-from spinstab.impedance import campbell, natural_frequencies, stability
+from spinstab.impedance import campbell, natural_frequencies, nutation, stability
 from spinstab.modal import ModalModel
 from spinstab.nutation import identify, quasi_static_nutation
 
@@ -83,23 +83,51 @@ def test_scispin_undamped_nutation_is_continuous_through_the_limit():
         assert signed(full) == pytest.approx(fi, rel=1e-7, abs=1e-10)
 
 
-@pytest.mark.xfail(strict=True, reason="known limitation (impedance/DERIVATION.md, 'The nutation mode on both "
-                   "sides of the limit'): below the limit the homotopy from the rigid craft names the upper "
-                   "of two hub modes next to a soft mast; the definition from the critical hub I3 is not built")
-def test_nutation_is_continuous_through_the_limit_next_to_a_soft_axial_mast():
+def soft_mast_craft(spin_rate, damping=0.0):
+    """An oblate craft with one soft axial mast (2 m, 1 kg/m, EI 8 N m^2; critical spin 2.486
+    rad/s, just above the craft's stability limit 2.420 rad/s)."""
+    return System(spin_rate, Body(200.0, (100.0, 100.0, 180.0)),
+                  (Rod("axial", 2.0, 1.0, 8.0, root=0.5, direction="+3", damping=damping),))
+
+
+@pytest.mark.parametrize("spin_rate", [1.0, 2.0, 2.4])
+def test_critical_inertia_shift_puts_the_craft_at_its_limit(spin_rate):
+    # the definition's start (spinstab.branch.critical_delta = -lambda_min(K)), checked through
+    # the public model: the craft whose hub I3 is shifted by it has its margin at zero
+    from spinstab.branch import critical_delta
+
+    system = soft_mast_craft(spin_rate)
+    delta = critical_delta(stability(system).margin_matrix)
+    assert delta < 0
+    I1, I2, I3 = system.body.inertia
+    shifted = dataclasses.replace(system, body=Body(system.body.mass, (I1, I2, I3 + delta)))
+    assert abs(stability(shifted).margin) <= 1e-10 * I3
+
+
+@pytest.mark.parametrize("damping", [0.0, 0.01])
+def test_nutation_is_continuous_through_the_limit_next_to_a_soft_axial_mast(damping):
     # an oblate craft with one soft axial mast (2 m, 1 kg/m, EI 8 N m^2; its critical spin 2.486
-    # rad/s, just above the stability limit 2.420 rad/s): the mode K governs descends
-    # continuously to zero at the limit (0.655, 0.737, 0.711, 0.537, 0.202, 0.0187 rad/s at
-    # 1, 1.4, 1.5, 1.8, 2.2, 2.4 rad/s) and is the growing retrograde root beyond it; the
-    # homotopy from the rigid craft names the upper branch from 1.5 rad/s on (1.497 -> 1.994),
-    # so the reported nutation jumps by ~0.8 rad/s between 1.4 and 1.5 rad/s and again at the limit
-    body = Body(200.0, (100.0, 100.0, 180.0))
-    mast = (Rod("axial", 2.0, 1.0, 8.0, root=0.5, direction="+3"),)
+    # rad/s, just above the stability limit 2.420 rad/s): two hub modes (hub shares 0.94-1.0
+    # both). The homotopy from the rigid craft had named the upper one from 1.5 rad/s on (1.497 ->
+    # 1.994 rad/s) and the reported nutation jumped by ~0.8 rad/s there and again at the limit.
+    # The root reached from s = 0 at the critical hub I3 (DERIVATION.md, "The nutation below the
+    # limit: from the critical hub inertia") is the mode K governs: it descends to zero at the
+    # limit (0.655, 0.737, 0.711, 0.538, 0.202, 0.0187 rad/s) and is the retrograde root beyond
     speeds = [1.0, 1.4, 1.5, 1.8, 2.2, 2.4, 2.43]
-    f = np.array([signed(natural_frequencies(System(w, body, mast), max_frequency=4.0).nutation) for w in speeds])
+    full = [natural_frequencies(soft_mast_craft(w, damping), max_frequency=4.0).nutation for w in speeds]
+    f = np.array([signed(n) for n in full])
     # prograde below the limit, retrograde beyond, and no jump to another branch
     assert np.all(f[:-1] > 0) and f[-1] < 0
     assert np.abs(np.diff(f)).max() < 0.4
+    for w, n in zip(speeds[2::2], full[2::2]):
+        # the nutation alone and the N-mode model (12 rotating modes) follow the same definition
+        alone = nutation(soft_mast_craft(w, damping))
+        assert signed(alone) == pytest.approx(signed(n), rel=1e-12)
+        modal = ModalModel(soft_mast_craft(w, damping), 12, "rotating").nutation(compare_plain=False)
+        assert modal.frequency == pytest.approx(n.frequency, rel=1e-7)
+    if damping:
+        # the growth sign follows the verdict (decaying below, growing beyond)
+        assert all(n.growth_rate < 0 for n in full[:-1]) and full[-1].growth_rate > 0
 
 
 def probesat(spin_rate, damping=0.02):
