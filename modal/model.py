@@ -779,11 +779,17 @@ class ModalModel:
     def nutation(self, compare_plain: bool = True, steps: int = 16) -> NutationResult:
         """The nutation root, refined to relative accuracy.
 
-        The nutation root is defined as in the exact model: the root of the
-        rigid composite (:meth:`rigid_nutation_root`) continued as the rods'
+        The nutation root is defined as in the exact model: below the limit
+        the root reached from s = 0 at the critical hub inertia (the branch of
+        :func:`spinstab.branch.critical_branch` on the undamped model's ``A~``,
+        then refined on this one's; impedance/DERIVATION.md, "The nutation
+        below the limit: from the critical hub inertia"); beyond it, and where
+        that branch is not followed, the root of the rigid composite
+        (:meth:`rigid_nutation_root`) continued as the rods'
         elastic coupling is switched on, ``A~_g = D - g H Z^-1 G`` for
         g = 0 -> 1 (poles fixed, damping included), each step by Newton's
-        method on ``det A~_g(s)`` (see :meth:`refine_root`). ``A~`` is the
+        method on ``det A~_g(s)`` (see :meth:`refine_root`); the candidates
+        then identified by :func:`spinstab.nutation.identify`. ``A~`` is the
         N-mode impedance reduced to the hub (the modal coordinates condensed
         exactly at that s, the trivial roots at the origin divided out); its
         entries are of the size of the hub's inertia terms, so that the root
