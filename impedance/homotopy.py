@@ -222,19 +222,20 @@ class CriticalPencil(ElasticPencil):
     def __init__(self, model, block, delta):
         super().__init__(model, block)
         self.delta = float(delta)
-        dofs = np.array(model.dofs)[self.pos]
-        idx = {d: k for k, d in enumerate(dofs)}
-        self._entries = [(idx[a], idx[b], c) for a, b, c in ((0, 1, "W"), (1, 0, "-W"), (2, 2, "s"))
-                         if a in idx and b in idx]
+        idx = {d: k for k, d in enumerate(np.array(model.dofs)[self.pos])}
+        W = model.system.spin_rate
+        # D's constant part (the gyroscopic entries) and the block position of Omega3 (or None)
+        self._d0 = np.zeros((len(self.pos),) * 2, dtype=complex)
+        if 0 in idx and 1 in idx:
+            self._d0[idx[0], idx[1]], self._d0[idx[1], idx[0]] = W, -W
+        self._o3 = idx.get(2)
 
     def unit_shift(self, s):
         """D(s) = dA/dI3 on the block (rad/s)."""
-        W = self.model.system.spin_rate
-        n = len(self.pos)
-        Dm = np.zeros((n, n), dtype=complex)
-        for i, j, c in self._entries:
-            Dm[i, j] = {"W": W, "-W": -W, "s": complex(s)}[c]
-        return Dm
+        D = self._d0.copy()
+        if self._o3 is not None:
+            D[self._o3, self._o3] = complex(s)
+        return D
 
     def _first(self, s):
         return None  # A_c is built from A (prefill_block)

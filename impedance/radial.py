@@ -58,8 +58,8 @@ SCHUR_MIN_POINTS = 48
 #: differed by up to 5e-8, and which of them is the better was not settled.
 MODAL_MAX_P = 32.0
 
-#: Along a sweep towards smaller eps, coefficient counts are verified at eps / ANCHOR_RATIO
-#: (DERIVATION.md, "coefficient counts along a sweep").
+#: Along a sweep towards smaller eps, coefficient counts are verified at the anchor
+#: eps_a = ANCHOR_RATIO^k <= eps (DERIVATION.md, "Coefficient counts along a sweep").
 ANCHOR_RATIO = 2.0
 
 #: A rod's modal expansion is built for a batch of at least this many points, or at its
@@ -105,7 +105,8 @@ class RadialRodSolver:
         self._decoupled_cache = {}
         self._schur = {}
         self._z_calls = 0
-        t0 = rho + 0.5 + beta * (1.0 + rho)
+        #: root tension T(0) = rho + 1/2 + beta (1 + rho), in mu l^2 W^2
+        self.t0 = t0 = rho + 0.5 + beta * (1.0 + rho)
         if t0 <= 0:
             raise NumericalError(f"radial rod with rho = {rho:g}, tip ratio {beta:g} has no tension "
                                  "at its root (it points towards the spin axis); not covered by the theory")
@@ -313,7 +314,7 @@ class RadialRodSolver:
         elif stalled:
             cause = "round-off: the n and 2n results stopped converging (ill-conditioned rod parameters)"
         elif self.epsilon < 1e-3 and pmax <= 64:
-            t0 = self.rho + 0.5 + self.beta * (1.0 + self.rho)
+            t0 = self.t0
             cause = (f"the root boundary layer is too thin: eps >= {MIN_EPSILON:g} is supported for a bare rod "
                      f"(width ~ sqrt(eps / T0) = {np.sqrt(MIN_EPSILON / 0.5):.1g} of the length), this one's is "
                      f"{np.sqrt(self.epsilon / t0):.2g} with the root tension T0 = rho + 1/2 + beta (1 + rho) = "
@@ -375,12 +376,11 @@ class RadialRodSolver:
         out = np.empty((flat.size, 8), dtype=complex)
         if self.tau_w == 0.0 and flat.size:
             self._z_calls += 1
-        # the expansion once it exists, or once it pays: a batch of points or a second call
-        # (a margin matrix at s = 0 is one point per rod, where one LU costs a fraction of
-        # the eigendecomposition: 4 ms against 0.13 s at n = 450)
-        build = flat.size >= MODAL_MIN_POINTS or self._z_calls > 1
-        if self.tau_w == 0.0 and flat.size and self._z_modal(flat, out, build):
-            return out.reshape(p.shape + (8,))
+            # the expansion once it exists, or once it pays: a batch of points or a second call
+            # (a margin matrix at s = 0 is one point per rod, where one LU costs a fraction of
+            # the eigendecomposition: 4 ms against 0.13 s at n = 450)
+            if self._z_modal(flat, out, build=flat.size >= MODAL_MIN_POINTS or self._z_calls > 1):
+                return out.reshape(p.shape + (8,))
         both = self._solve_both(flat)
         for plane, shift in ((0, 1.0), (1, 0.0)):
             a, n = both[plane] if both else self._solve(flat, shift)

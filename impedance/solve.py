@@ -52,6 +52,7 @@ continuation along a parameter keeps such a pair once it has been found.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import replace
 
 import numpy as np
@@ -601,23 +602,23 @@ class RootFinder:
         out[far], ok[far] = t, tok
         return out, ok
 
+    @functools.cached_property
+    def undamped_stability(self):
+        """:func:`stability` of the system on the undamped model (computed once per finder)."""
+        return stability(self.system, model=self.undamped)
+
     def defining_nutation_root(self):
         """The undamped root that carries the nutation's name in a full solve (rad/s, complex).
 
         DERIVATION.md, "The nutation mode on both sides of the limit". Below the limit
         (K > 0, every rod subcritical) the root reached from s = 0 at the critical hub
-        inertia (:func:`.homotopy.critical_branch`: continuous through the limit, where it
-        is at the origin), where that branch is followed; otherwise, and beyond the limit,
+        inertia (:func:`spinstab.branch.critical_branch`: continuous through the limit, where
+        it is at the origin), where that branch is followed; otherwise, and beyond the limit,
         the homotopy from the rigid craft (:meth:`nutation_root`).
         """
-        st = stability(self.system, model=self.undamped)
         block = next(b for b in self.blocks if 0 in b)
-        pencil = _critical_pencil(self.undamped, block, st)
-        if pencil is not None:
-            found = critical_branch_of(pencil, st, self.system, 1e-10)
-            if found is not None:
-                return complex(0.0, found[0])
-        return self.nutation_root()
+        _, found = _critical_root(self.undamped, block, self.undamped_stability, self.system, 1e-10)
+        return complex(0.0, found[0]) if found is not None else self.nutation_root()
 
     def nutation_root(self, steps=4):
         """Continue the rigid-body nutation root in the elastic scale 0 -> 1 (undamped).
@@ -721,7 +722,7 @@ class RootFinder:
         ``share``: the roots' transverse hub shares where the caller has them (default: of
         the undamped modes at ``undamped``).
         """
-        st = stability(self.system, model=self.undamped)
+        st = self.undamped_stability
         unstable = st.margin <= 0.0
         share = self._shares(undamped) if share is None else share
         if self.damped_any:
@@ -817,7 +818,7 @@ class RootFinder:
         """A craft without rods: its one root is the rigid nutation (closed form)."""
         s0 = self.rigid_nutation_frequency()
         s0 = complex(abs(s0.real), abs(s0.imag))
-        st = stability(self.system, model=self.undamped)
+        st = self.undamped_stability
         self.root_blocks = [next(b for b in self.blocks if 0 in b)]
         if abs(s0) <= 1e-12 * self.W:
             # K = 0 (e.g. a bare hub with I1 = I2 = I3): every axis is a steady spin axis
@@ -945,31 +946,33 @@ def _nutation_beyond_limit(system, undamped, st, block) -> NutationMode | None:
     return NutationMode(frequency=float(x.imag), growth_rate=float(x.real), direction=direction)
 
 
-def _critical_pencil(model, block, st):
-    """The critical-inertia pencil (homotopy.py) on the nutation's block, or None.
+def _critical_root(model, block, st, system, tol):
+    """(CriticalPencil, (omega*, samples)) of the branch from the critical hub inertia, or (None, None).
 
-    Below the limit only (K > 0, every rod subcritical): the shift of I3 to the limit is
-    -lambda_min(K) (:func:`spinstab.branch.critical_delta`).
+    Below the limit only (K > 0, every rod subcritical): the pencil on the nutation's block
+    with the shift of I3 to the limit, -lambda_min(K) (:func:`spinstab.branch.critical_delta`),
+    marched from the quasi-static estimate (:func:`spinstab.branch.critical_branch`); the march
+    None where the branch is not followed.
     """
-    from ..branch import critical_delta
+    from ..branch import critical_branch, critical_delta
     from .homotopy import CriticalPencil
 
     if st.margin <= 0.0 or st.supercritical_rods:
-        return None
+        return None, None
     delta = critical_delta(st.margin_matrix)
-    return CriticalPencil(model, block, delta) if delta < 0 else None
-
-
-def critical_branch_of(pencil, st, system, tol):
-    """:func:`homotopy.critical_branch` from the quasi-static estimate of the nutation."""
-    from ..branch import critical_branch
-
+    if not delta < 0:
+        return None, None
+    pencil = CriticalPencil(model, block, delta)
     est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, system.spin_rate)
-    return critical_branch(pencil, abs(est), tol=tol)
+    return pencil, critical_branch(pencil, abs(est), tol=tol)
 
 
 def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMode | None:
-    """The nutation of a craft below its limit as a branch of the elastic-scale pencil (homotopy.py).
+    """The nutation of a craft below its limit as a pencil branch (homotopy.py, spinstab/branch.py).
+
+    DERIVATION.md, "The nutation below the limit: from the critical hub inertia": the
+    branch of the critical-inertia pencil from g = 0 at s = 0; where that branch is not
+    followed, the elastic-scale pencil's as follows.
 
     DERIVATION.md, "The nutation below the limit: the homotopy as a pencil
     branch". Every rod subcritical, K > 0 and the rigid composite's nutation
@@ -989,8 +992,7 @@ def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMo
     damped_any = any(r.damping > 0 for r in system.rods)
     # damped: the undamped root only anchors the damped one (which is refined to 1e-13)
     tol = 1e-4 if damped_any else 1e-13
-    critical = _critical_pencil(undamped, block, st)
-    found = critical_branch_of(critical, st, system, tol) if critical is not None else None
+    critical, found = _critical_root(undamped, block, st, system, tol)
     if found is not None:
         pencil, make = critical, (lambda model: CriticalPencil(model, block, critical.delta))
     elif pencil is not None:
@@ -1058,7 +1060,7 @@ def _nutation(system) -> NutationMode:
     finder = RootFinder(system)
     if not system.rods:
         return finder.solve().nutation
-    st = stability(system, model=finder.undamped)
+    st = finder.undamped_stability
     unstable = st.margin <= 0.0
     try:
         cont = finder.defining_nutation_root()

@@ -751,17 +751,15 @@ class ModalModel:
 
         return rigid_nutation_root(self.system)
 
-    def _critical_nutation(self):
+    def _critical_nutation(self, st):
         """Below the limit: omega* (rad/s) of the nutation on the branch from the critical hub
-        inertia (:func:`spinstab.branch.critical_branch` on the undamped model's A~), else None."""
+        inertia (:func:`spinstab.branch.critical_branch` on the undamped model's A~), else None.
+        ``st``: this model's :meth:`stability`."""
         from dataclasses import replace as _replace
         from .. import branch as _branch
         from .. import nutation as _nut
 
-        if not self.n:
-            return None
-        st = self.stability()
-        if st.margin <= 0.0 or st.supercritical_rods:
+        if not self.n or st.margin <= 0.0 or st.supercritical_rods:
             return None
         und = self if all(r.damping == 0 for r in self.system.rods) else ModalModel(
             _replace(self.system, rods=tuple(_replace(r, damping=0.0) for r in self.system.rods)),
@@ -816,14 +814,15 @@ class ModalModel:
         # below the limit the nutation is the root reached from s = 0 at the critical hub
         # inertia (the exact model's definition, spinstab.branch): on the undamped model's
         # A~, then refined on this one's; else the continuation from the rigid body
-        crit = self._critical_nutation()
+        st = self.stability()
+        crit = self._critical_nutation(st)
         s = complex(0.0, crit) if crit is not None else self.rigid_nutation_root()
         if abs(s) < 1e-9 * W:
             s = complex(0.0, 1e-6 * W)
         if s.imag == 0.0:
             s = complex(s.real, 1e-9 * abs(s))  # complex Newton may leave the real axis
         g, dg, it = (1.0 if crit is not None else 0.0), 1.0 / steps, 0
-        x_prev = self._null_vector(s, 0.0)
+        x_prev = self._null_vector(s, 0.0) if g < 1.0 else None
         slope = 0.0  # ds/dg of the last accepted step (secant predictor)
         while g < 1.0:
             g_next = min(1.0, g + dg)
@@ -873,7 +872,6 @@ class ModalModel:
         # impedance/DERIVATION.md, "The nutation mode on both sides of the limit"): below the
         # limit the continued root; beyond it (or with a supercritical rod) the hub mode that
         # grows with internal damping (undamped: that would grow under a small damping)
-        st = self.stability()
         special = st.margin <= 0.0 or bool(st.supercritical_rods)
         # below the limit the continued root stands unless its hub share is under half the
         # best candidate's (the rule's override): with a share >= 0.5 that cannot happen,
