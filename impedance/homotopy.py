@@ -35,6 +35,9 @@ the other eigenvalues), followed by complex secant steps on phi_d(s) - 1.
 
 from __future__ import annotations
 
+import cmath
+import math
+
 import numpy as np
 from scipy.linalg import lapack
 
@@ -153,10 +156,13 @@ def _pencil_2x2(Ar, N):
     vector of Ar - g N from its larger row.
     (A 2 x 2 call of LAPACK's zggev costs ~25 us of interface; this, ~5 us.)
     """
-    a = N[0, 0] * N[1, 1] - N[0, 1] * N[1, 0]
-    b = -(Ar[0, 0] * N[1, 1] + Ar[1, 1] * N[0, 0] - Ar[0, 1] * N[1, 0] - Ar[1, 0] * N[0, 1])
-    c = Ar[0, 0] * Ar[1, 1] - Ar[0, 1] * Ar[1, 0]
-    r = np.sqrt(b * b - 4 * a * c + 0j)
+    # on Python complex numbers (numpy's scalar arithmetic costs ~10x more for these few operations)
+    (a00, a01), (a10, a11) = np.asarray(Ar).tolist()
+    (n00, n01), (n10, n11) = np.asarray(N).tolist()
+    a = n00 * n11 - n01 * n10
+    b = -(a00 * n11 + a11 * n00 - a01 * n10 - a10 * n01)
+    c = a00 * a11 - a01 * a10
+    r = cmath.sqrt(b * b - 4 * a * c)
     q = -0.5 * (b + r if (b.conjugate() * r).real >= 0 else b - r)
     if q != 0:
         roots = [c / q] + ([q / a] if a != 0 else [])
@@ -166,12 +172,11 @@ def _pencil_2x2(Ar, N):
     roots = [x for x in roots if abs(x) < 1e14]
     g = np.array(roots, dtype=complex)
     vr = np.empty((2, g.size), dtype=complex)
-    for k, x in enumerate(g):
-        m = Ar - x * N
-        v = np.array([-m[0, 1], m[0, 0]]) if abs(m[0, 0]) + abs(m[0, 1]) >= abs(m[1, 0]) + abs(m[1, 1]) \
-            else np.array([m[1, 1], -m[1, 0]])
-        nv = np.sqrt((abs(v) ** 2).sum())
-        vr[:, k] = v / nv if nv > 0 else (1.0, 0.0)
+    for k, x in enumerate(roots):
+        m00, m01, m10, m11 = a00 - x * n00, a01 - x * n01, a10 - x * n10, a11 - x * n11
+        v = (-m01, m00) if abs(m00) + abs(m01) >= abs(m10) + abs(m11) else (m11, -m10)
+        nv = math.sqrt(abs(v[0]) ** 2 + abs(v[1]) ** 2)
+        vr[:, k] = (v[0] / nv, v[1] / nv) if nv > 0 else (1.0, 0.0)
     return g, vr
 
 

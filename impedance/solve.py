@@ -967,7 +967,7 @@ def _critical_root(model, block, st, system, tol):
     return pencil, critical_branch(pencil, abs(est), tol=tol)
 
 
-def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMode | None:
+def _nutation_below_limit(system, undamped, st, block, elastic_pencil, w0) -> NutationMode | None:
     """The nutation of a craft below its limit as a pencil branch (homotopy.py, spinstab/branch.py).
 
     DERIVATION.md, "The nutation below the limit: from the critical hub inertia": the
@@ -995,7 +995,7 @@ def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMo
     critical, found = _critical_root(undamped, block, st, system, tol)
     if found is not None:
         pencil, make = critical, (lambda model: CriticalPencil(model, block, critical.delta))
-    elif pencil is not None:
+    elif (pencil := elastic_pencil()) is not None:
         # the branch from the critical inertia not followed: the homotopy from the rigid craft
         found = nutation_branch(pencil, w0, tol=tol)
         make = (lambda model: ElasticPencil(model, block))
@@ -1020,11 +1020,13 @@ def _nutation_below_limit(system, undamped, st, block, pencil, w0) -> NutationMo
 
 
 def _nutation_start(system):
-    """(undamped model, stability, nutation block, pencil or None, omega_r) from one batched evaluation of A.
+    """(undamped model, stability, nutation block, elastic_pencil, omega_r) from one batched evaluation of A.
 
     A at s = 0 (the margin matrix), at the rigid composite's nutation j omega_r
-    (the pencil's first sample, where omega_r > 0 is on the axis) and at the
-    two points the block pattern is read at, in one call.
+    (the elastic-scale pencil's first sample, where omega_r > 0 is on the axis) and at
+    the two points the block pattern is read at, in one call. ``elastic_pencil()``
+    builds that pencil (or returns None where omega_r is not on the axis) when the
+    branch from the critical inertia is not followed.
     """
     from .characteristic import PATTERN_POINTS
     from .homotopy import ElasticPencil
@@ -1039,19 +1041,23 @@ def _nutation_start(system):
     idx = np.array(undamped.dofs)
     act = M[:, idx[:, None], idx[None, :]]
     block = next(b for b in decoupled_blocks(undamped, act[-2:]) if 0 in b)
-    pencil = None
-    if on_axis and 1 in block:
+
+    def elastic_pencil():
+        if not (on_axis and 1 in block):
+            return None
         pencil = ElasticPencil(undamped, block)
         rig = undamped.matrix(pts[1], 0.0)[idx[:, None], idx[None, :]]
         pencil.prefill_block(pts[1], rig, act[1])
-    return undamped, st, block, pencil, s_rig.imag
+        return pencil
+
+    return undamped, st, block, elastic_pencil, s_rig.imag
 
 
 def _nutation(system) -> NutationMode:
     if system.rods:
-        undamped, st, block, pencil, w0 = _nutation_start(system)
+        undamped, st, block, elastic_pencil, w0 = _nutation_start(system)
         fast = (_nutation_beyond_limit(system, undamped, st, block)
-                or _nutation_below_limit(system, undamped, st, block, pencil, w0))
+                or _nutation_below_limit(system, undamped, st, block, elastic_pencil, w0))
         if fast is not None:
             return fast
         if st.supercritical_rods:

@@ -34,12 +34,16 @@ def _sample(w, ev, k, positive=False):
     (the mirror branch of a symmetric craft's critical pencil) cannot be taken for it and do not
     limit its steps.
     """
-    g = ev[k]
-    o = _others(ev, k)
-    real = np.abs(o.imag) <= 1e-9 * (1 + np.abs(o))
-    near = o[~(real & (o.real <= 0))] if positive else o
-    return dict(w=w, g=g, ev=ev, k=k, sep=float(np.min(np.abs(near - g))) if near.size else np.inf,
-                below=int(np.sum(real & (o.real < g.real))))
+    g = complex(ev[k])
+    sep, below = np.inf, 0
+    for j, x in enumerate(np.asarray(ev).tolist()):  # (a few eigenvalues: plain Python is cheaper)
+        if j == k:
+            continue
+        real = abs(x.imag) <= 1e-9 * (1 + abs(x))
+        below += real and x.real < g.real
+        if not (positive and real and x.real <= 0):
+            sep = min(sep, abs(x - g))
+    return dict(w=w, g=g, ev=ev, k=k, sep=float(sep), below=int(below))
 
 
 def _links(a, b):
