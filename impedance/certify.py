@@ -27,7 +27,7 @@ from ..system import RADIAL
 from .axial import damped_axial_poles
 from .characteristic import CharacteristicFunction
 from .kernels import _plain, _secant
-from .poles import _axial_bending_frequencies
+from .poles import _axial_bending_frequencies, covering_frequencies
 from .solve import RootFinder
 
 #: relative tolerance below which a root counts as real (it and its mirror conj s are one zero)
@@ -168,12 +168,7 @@ def _decoupled_poles(finder, limit, reach):
         if kind == RADIAL:
             usolver = undamped[2]
             for plane in ("meridian", "equatorial"):
-                count = 4
-                while True:
-                    w = W * usolver.decoupled(plane, count)
-                    if w[-1] > reach or count > 256:
-                        break
-                    count *= 2
+                w = W * covering_frequencies(lambda c: usolver.decoupled(plane, c), reach / W)
                 for wk in w[w <= reach]:
                     vals.append(W * solver.damped_pole(wk / W, plane))
         else:

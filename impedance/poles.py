@@ -60,3 +60,26 @@ def _axial_decoupled(fr, W, count):
     wn = _axial_bending_frequencies(fr, count)
     return sorted(np.concatenate([np.abs(wn - W), wn + W]).tolist())
 
+
+
+def covering_frequencies(frequencies, reach: float, count: int = 4, limit: int = 256) -> np.ndarray:
+    """The lowest decoupled frequencies of one rod and plane, up to a mode or two above ``reach``.
+
+    ``frequencies(count)``: the lowest ``count`` frequencies, ascending (1-d float, any unit;
+    ``reach`` in the same unit). The next count is extrapolated from the top two modes as
+    omega_k ~ k^p, the local exponent p clipped to [1, 2] (a rod's modes grow like k, a
+    string or cable-like rod, to k^2, a beam), by at most 1.5 ``count`` + 1 per step, so
+    that an exponent still rising (a cable-like rod turning beam-like) is measured again
+    before the last step. A doubled count overshoots far instead: its top mode lay 3-5x
+    above ``reach`` on a long wire boom, where the refinement of that mode could not be
+    resolved. At most ``limit`` modes (then the list may end below ``reach``).
+    """
+    while True:
+        w = np.asarray(frequencies(count), dtype=float)
+        if w[-1] > reach or count >= limit:
+            return w
+        p = 1.0
+        if w.size >= 2 and w[-1] > w[-2] > 0:
+            p = float(np.clip(np.log(w[-1] / w[-2]) / np.log(count / (count - 1)), 1.0, 2.0))
+        target = int(np.ceil(count * (reach / max(w[-1], 1e-300)) ** (1.0 / p)))
+        count = min(limit, max(count + 1, min(target, count + count // 2 + 1)))

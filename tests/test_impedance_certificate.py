@@ -276,3 +276,26 @@ def test_damped_root_below_the_band_top_from_an_undamped_one_above_is_located():
     assert s.imag < 9.0 and s.real < -0.3
     sv = np.linalg.svd(ImpedanceModel(system).active(np.array([s])), compute_uv=False)
     assert sv[0, -1] <= 1e-9 * sv[0, 0]
+
+
+def test_slowly_spinning_cable_booms_in_a_wide_band_are_certified_against_the_modal_model():
+    # cable_booms at 0.5 rad/s with the 9 rad/s band of a sweep up to 3 rad/s (18 W): the
+    # certificate's pole list had doubled the modes per rod to 16, whose top mode (~70 W) no
+    # coefficient count resolves ("round-off ... at |s/W| up to 128"), and the speed became a
+    # gap. The list now ends one spacing above the reach; count and roots against the converged
+    # modal model (N = 32, rotating basis: its eigenvalues in the same rectangle, and each root)
+    system = set_parameter(load_system(EXAMPLES / "cable_booms.toml"), "spin_rate", 0.5)
+    fr = natural_frequencies(system, max_frequency=9.0)
+    c = fr.certificate
+    assert c["certified"] and c["zeros_counted"] == c["roots_found"] == 58
+    ev, _ = ModalModel(system, 32, "rotating").nontrivial_poles()
+    assert c["zeros_counted"] == zeros_in_rectangle(ev, c)
+    for r in fr.roots:
+        assert np.min(np.abs(ev - r.s)) <= 1e-9 * abs(r.s)
+
+
+def test_cable_booms_campbell_from_half_a_radian_per_second_has_no_gaps():
+    system = load_system(EXAMPLES / "cable_booms.toml")
+    result = campbell(system, np.linspace(0.5, 3.0, 25))
+    assert result.gaps == []
+    assert all(c["certified"] for c in result.certificates)

@@ -78,3 +78,18 @@ def test_lagrange_weights_reproduce_a_quadratic_exactly():
         w = _lagrange(xs, x)
         assert sum(w) == pytest.approx(1.0, abs=1e-14)
         assert sum(wi * q(xi) for wi, xi in zip(w, xs)) == pytest.approx(q(x), rel=1e-13)
+
+
+@pytest.mark.parametrize("law", ["string", "beam", "rotating", "cantilever"])
+def test_covering_frequencies_pass_the_reach_by_at_most_two_modes(law):
+    # mode k's frequency: k (a string), k^2 (a beam), sqrt(k^4 + 50 k^2) (a rotating cantilever:
+    # string-like, then beam-like), (k - 1/2)^2 (a clamped-free beam's asymptotics); the list
+    # must pass the reach with at most two modes above it (a doubled count had 3-5x the reach)
+    from spinstab.impedance.poles import covering_frequencies
+
+    f = {"string": lambda k: k, "beam": lambda k: k ** 2, "rotating": lambda k: np.sqrt(k ** 4 + 50 * k ** 2),
+         "cantilever": lambda k: (k - 0.5) ** 2}[law]
+    for reach in (3.5, 40.0, 200.0):
+        w = covering_frequencies(lambda c: f(np.arange(1, c + 1, dtype=float)), reach)
+        assert w[-1] > reach
+        assert w.size <= 4 or np.sum(w > reach) <= 2
