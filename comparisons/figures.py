@@ -8,7 +8,8 @@ function drawing it, so that the report stores what it drew.
 * :func:`campbell_data` / :func:`plot_campbell`: natural frequencies of the
   exact model versus a parameter (normally the spin rate), coloured by growth
   rate above a noise floor (``|Re s| < NEUTRAL_FLOOR |s|`` is drawn
-  neutral), the nutation's prograde and retrograde branches marked apart, the
+  neutral: :func:`spinstab.results.growth_classes`, the rule of
+  ``CampbellResult.plot``), the nutation's prograde and retrograde branches marked apart, the
   refined stability limits, the N = 1, 2 modal roots overlaid, and a zoom on
   the nutation band.
 * :func:`map_data` / :func:`plot_map`: stability over two parameters, the
@@ -36,11 +37,10 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from ..paths import set_parameter
+from ..results import NEUTRAL_FLOOR, growth_classes, growth_norm, growth_ticks
 from .summary import parameter_name
 
 _BASIS_STYLE = {"cantilever": ("C1", "o-"), "rotating": ("C4", "s--")}
-#: |Re s| below this fraction of |s| is drawn neutral (round-off of an undamped root: ~1e-16 |s|).
-NEUTRAL_FLOOR = 1e-9
 #: Failed points: colour and hatch.
 FAILED_COLOUR, FAILED_HATCH = "0.6", "xxx"
 _NUT_MARKERS = {"prograde": "^", "retrograde": "v", "divergent": "D"}
@@ -220,15 +220,6 @@ def campbell_data(system, path: str, lo: float, hi: float, points: int = 40, mod
             "n_failed": int(sum(failed))}
 
 
-def growth_classes(re, im, floor: float = NEUTRAL_FLOOR):
-    """-1 decaying, 0 neutral (|Re s| < floor |s|), +1 growing, per root."""
-    re, im = np.asarray(re, dtype=float), np.asarray(im, dtype=float)
-    mag = np.hypot(re, im)
-    cls = np.sign(re)
-    cls[np.abs(re) < floor * np.maximum(mag, 1e-300)] = 0
-    return cls.astype(int)
-
-
 def _campbell_panel(ax, data, norm, zoom=False):
     x = np.asarray(data["x"])
     pts = [(xv, s_im, s_re, kind) for xv, roots in zip(x, data["exact"]) for s_re, s_im, kind in (roots or [])
@@ -290,11 +281,7 @@ def plot_campbell(data: dict, title: str = "") -> Figure:
     f = np.array([r[1] for roots in data["exact"] for r in (roots or [])]
                  + [n[1] for n in data.get("nutation", []) if n], dtype=float)
     live = growth_classes(g, f) != 0 if g.size else np.zeros(0, bool)
-    norm = None
-    if live.any():
-        gmax = float(np.max(np.abs(g[live])))
-        gmin = float(np.min(np.abs(g[live])))
-        norm = colors.SymLogNorm(linthresh=max(gmin, gmax * 1e-4), linscale=0.3, vmin=-gmax, vmax=gmax)
+    norm = growth_norm(g[live]) if live.any() else None
     sc = _campbell_panel(ax, data, norm)
     _campbell_panel(axz, data, norm, zoom=True)
     x = np.asarray(data["x"])
@@ -313,9 +300,9 @@ def plot_campbell(data: dict, title: str = "") -> Figure:
                  + (f", {data.get('n_failed', 0)} FAILED" if data.get("n_failed") else "") + ")", fontsize=9)
     if sc is not None:
         cb = fig.colorbar(sc, ax=[ax, axz], location="right", shrink=0.8, pad=0.01)
-        gmax = norm.vmax
-        cb.set_ticks([-gmax, 0.0, gmax])
-        cb.set_ticklabels([f"{-gmax:.1e}", "0", f"{gmax:.1e}"])
+        ticks = growth_ticks(norm)
+        cb.set_ticks(ticks)
+        cb.set_ticklabels([f"{t:.1e}" if t else "0" for t in ticks])
         cb.set_label(f"growth rate Re s [1/s] (|Re s| < {NEUTRAL_FLOOR:g} |s|: neutral)", fontsize=7)
     handles = [Line2D([], [], marker="o", ls="", mfc="none", mec="0.45", label="exact root, neutral"),
                Line2D([], [], marker="o", ls="", color="C3", label="exact root, growing"),

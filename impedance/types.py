@@ -123,8 +123,10 @@ class CampbellResult:
     def plot(self, ax=None, critical=(), rod_critical=None):
         """Campbell diagram: frequencies vs spin rate coloured by growth rate; returns the Figure.
 
-        The colour scale is symmetric about 0 and at least 1e-9 times the largest frequency or
-        spin rate (growth rates below that are round-off and shown grey).
+        Roots with |Re s| < NEUTRAL_FLOOR |s| (:func:`spinstab.results.growth_classes`: the
+        round-off of an undamped root) are drawn hollow grey as neutral, the rule of the
+        report's Campbell figure; the others are coloured by Re s (1/s) on its symmetric
+        logarithmic scale (:func:`spinstab.results.growth_norm`).
 
         ``critical``: spin rates of stability limits (rad/s) to mark. ``rod_critical``:
         ``{rod index: spin rate}`` at which axial rods turn supercritical
@@ -132,20 +134,27 @@ class CampbellResult:
         line is broken there (K passes through a pole; the mode it governs changes).
         """
         import matplotlib.pyplot as plt
-        from matplotlib.colors import TwoSlopeNorm
+
+        from ..results import NEUTRAL_FLOOR, growth_classes, growth_norm, growth_ticks
 
         if ax is None:
-            fig, ax = plt.subplots(figsize=(7, 5))
+            fig, ax = plt.subplots(figsize=(7, 5.4), layout="constrained")
         else:
             fig = ax.figure
         w = np.concatenate([[sr] * len(rs) for sr, rs in zip(self.spin_rates, self.roots)])
         f = np.concatenate([[r.frequency for r in rs] for rs in self.roots])
         g = np.concatenate([[r.growth_rate for r in rs] for rs in self.roots])
-        # colour scale at least 1e-9 of the largest frequency or spin rate: the round-off in
-        # Re s of an undamped craft's roots (~1e-13 of |s|) stays grey instead of being painted
-        # as growth and decay (every undamped root shown at +-2e-13 1/s had been coloured)
-        lim = max(np.abs(g).max(initial=0.0), 1e-9 * max(np.abs(f).max(initial=0.0), np.max(self.spin_rates)), 1e-300)
-        sc = ax.scatter(w, f, c=g, cmap="coolwarm", norm=TwoSlopeNorm(0.0, -lim, lim), s=8)
+        neutral = growth_classes(g, f) == 0
+        if neutral.any():
+            ax.scatter(w[neutral], f[neutral], s=8, facecolors="none", edgecolors="0.45", lw=0.6,
+                       label=f"neutral (|Re s| < {NEUTRAL_FLOOR:g} |s|)")
+        if (~neutral).any():
+            sc = ax.scatter(w[~neutral], f[~neutral], c=g[~neutral], cmap="coolwarm", norm=growth_norm(g[~neutral]),
+                            s=8)
+            cb = fig.colorbar(sc, ax=ax, label="growth rate Re s [1/s] (symmetric log scale)")
+            ticks = growth_ticks(sc.norm)
+            cb.set_ticks(ticks)
+            cb.set_ticklabels([f"{t:.1e}" if t else "0" for t in ticks])
         speeds = np.asarray(self.spin_rates, dtype=float)
         nut = np.array([n.frequency for n in self.nutation])
         inside = sorted((wc, i) for i, wc in (rod_critical or {}).items() if speeds.min() < wc < speeds.max())
@@ -158,10 +167,10 @@ class CampbellResult:
             ax.axvline(wc, color="k", ls="--", lw=0.8, label="stability limit" if i == 0 else None)
         for wc, i in inside:
             ax.axvline(wc, color="C2", ls=":", lw=1.0, label=f"axial rod {i} critical spin ({wc:.4g} rad/s)")
-        fig.colorbar(sc, ax=ax, label="growth rate [1/s]")
         ax.set_xlabel("spin rate W [rad/s]")
         ax.set_ylabel("body-frame frequency [rad/s]")
         ax.set_title("Campbell diagram (exact impedance model)")
-        ax.legend(loc="upper left")
+        # below the axes, outside the data
+        ax.legend(loc="upper center", bbox_to_anchor=(0.5, -0.12), ncol=2, fontsize=8, frameon=False)
         return fig
 

@@ -4,6 +4,48 @@ from __future__ import annotations
 
 from dataclasses import dataclass, field
 
+import numpy as np
+
+#: A root with |Re s| below this fraction of |s| is drawn neutral in every figure: the round-off
+#: in Re s of an undamped root is ~1e-16-1e-13 |s|, a damped rod's growth rate -zeta |s| with
+#: zeta >= ~1e-6 in practice.
+NEUTRAL_FLOOR = 1e-9
+
+
+def growth_classes(re, im, floor: float = NEUTRAL_FLOOR):
+    """-1 decaying, 0 neutral (|Re s| < floor |s|), +1 growing, per root.
+
+    ``re``, ``im``: Re s (1/s) and Im s (rad/s), arrays of one shape; returns int, that shape.
+    """
+    re, im = np.asarray(re, dtype=float), np.asarray(im, dtype=float)
+    mag = np.hypot(re, im)
+    cls = np.sign(re)
+    cls[np.abs(re) < floor * np.maximum(mag, 1e-300)] = 0
+    return cls.astype(int)
+
+
+def growth_norm(growth):
+    """The colour scale of growth rates in every Campbell figure (matplotlib SymLogNorm).
+
+    ``growth``: Re s (1/s) of the roots that are not neutral (:func:`growth_classes`),
+    1-d, not empty. Symmetric about 0 up to the largest |Re s|, logarithmic down to the
+    smallest (at most 4 decades), so that a weakly damped mode is not drawn in the grey
+    of the neutral ones.
+    """
+    from matplotlib.colors import SymLogNorm
+
+    g = np.abs(np.asarray(growth, dtype=float))
+    gmax, gmin = float(g.max()), float(g.min())
+    return SymLogNorm(linthresh=max(gmin, gmax * 1e-4), linscale=0.3, vmin=-gmax, vmax=gmax)
+
+
+def growth_ticks(norm) -> list:
+    """Colour-bar ticks (1/s) of a :func:`growth_norm`: 0, +-the largest |Re s| and, where the
+    scale spans more than three decades, +-1/100 of it (apart from 0 on the bar)."""
+    gmax = float(norm.vmax)
+    mid = [gmax / 100] if gmax / 100 >= 10 * norm.linthresh else []
+    return sorted([-gmax] + [-m for m in mid] + [0.0] + mid + [gmax])
+
 
 @dataclass
 class Root:

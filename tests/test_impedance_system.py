@@ -603,19 +603,39 @@ def test_campbell_plot_breaks_the_nutation_line_at_an_axial_rods_critical_spin()
                for ln in ax.get_lines())
 
 
-def test_campbell_plot_shows_an_undamped_crafts_round_off_as_grey_and_damped_growth_in_colour():
-    # undamped roots carry Re s ~ 1e-13 |s| of round-off: the colour scale (symmetric about 0)
-    # reaches at least 1e-9 of the largest frequency, so they are drawn at its centre (grey), while
-    # a damped craft's growth rates set the scale themselves
+def test_campbell_plot_shows_an_undamped_crafts_round_off_as_neutral_and_damped_growth_in_colour():
+    # undamped roots carry Re s ~ 1e-13 |s| of round-off: below NEUTRAL_FLOOR |s| they are drawn
+    # hollow grey (neutral, the report's rule), not on the colour scale; damped growth rates,
+    # and only they, set the symmetric scale
     from spinstab.impedance import CampbellResult, NutationMode, Root
 
     speeds = np.array([1.0, 2.0])
 
-    def result(g):
-        return CampbellResult(speeds, [[Root(complex(g, 0.5)), Root(complex(-g, 1.5))] for _ in speeds],
+    def result(g, undamped_rod=False):
+        extra = [Root(complex(1e-13, 2.5))] if undamped_rod else []
+        return CampbellResult(speeds, [[Root(complex(g, 0.5)), Root(complex(-g, 1.5))] + extra for _ in speeds],
                               [NutationMode(0.5, g, "prograde")] * 2)
-    # 1e-9 of the largest spin rate (2 rad/s) or frequency (1.5 rad/s)
-    for g, vmax in ((2e-13, 2e-9), (3e-3, 3e-3)):
-        fig = result(g).plot()
-        (sc,) = fig.axes[0].collections
-        assert sc.norm.vmax == pytest.approx(vmax) and sc.norm.vmin == pytest.approx(-vmax)
+
+    (hollow,) = result(2e-13).plot().axes[0].collections
+    assert len(hollow.get_offsets()) == 4 and hollow.get_facecolors().size == 0
+    fig = result(3e-3, undamped_rod=True).plot()
+    hollow, sc = fig.axes[0].collections
+    assert len(hollow.get_offsets()) == 2 and np.allclose(np.asarray(hollow.get_offsets())[:, 1], 2.5)
+    assert len(sc.get_offsets()) == 4
+    assert sc.norm.vmax == pytest.approx(3e-3) and sc.norm.vmin == pytest.approx(-3e-3)
+
+
+def test_growth_colour_scale_spans_at_most_four_decades_with_ticks_apart():
+    # one scale for the CLI's and the report's Campbell figures: symmetric up to the largest
+    # |Re s|, logarithmic down to the smallest or 1e-4 of the largest; ticks 0, +-max and
+    # +-max/100 where that lies a decade above the linear part (else only 0 and +-max)
+    from spinstab.results import growth_norm, growth_ticks
+
+    wide = growth_norm([-3e-2, 1e-9, 2e-3])
+    assert (wide.vmin, wide.vmax, wide.linthresh) == pytest.approx((-3e-2, 3e-2, 3e-6))
+    assert growth_ticks(wide) == pytest.approx([-3e-2, -3e-4, 0.0, 3e-4, 3e-2])
+    narrow = growth_norm([-1e-3, 5e-4])
+    assert narrow.linthresh == pytest.approx(5e-4)
+    assert growth_ticks(narrow) == pytest.approx([-1e-3, 0.0, 1e-3])
+    positions = wide(np.array(growth_ticks(wide)))
+    assert np.min(np.diff(positions)) > 0.1
