@@ -68,7 +68,11 @@ def test_a_value_that_cannot_be_solved_becomes_a_gap_and_the_sweep_goes_on(monke
     monkeypatch.setattr(roots_mod.RootFinder, "solve", failing)
     monkeypatch.setattr(roots_mod._Tracker, "_step", refusing)
     res = campbell(system, speeds, max_frequency=3.0)
-    assert res.gaps == [{"value": speeds[2], "reason": "made to fail at this speed"}]
+    (gap,) = res.gaps
+    assert gap["value"] == speeds[2]
+    # the solver's reason, then the band the sweep asked for, in rad/s and in units of W
+    assert gap["reason"].startswith("made to fail at this speed [band asked for at this value: "
+                                    "Im s up to 3 rad/s = 3 W (W = 1 rad/s)")
     assert list(res.spin_rates) == list(speeds[[0, 1, 3, 4]])
     assert res.to_dict()["gaps"][0]["value"] == speeds[2]
 
@@ -127,7 +131,8 @@ def test_campbell_cli_gap_is_a_warning_with_exit_0(tmp_path, monkeypatch, capsys
     out = capsys.readouterr()
     assert rc in (0, None)
     data = json.loads(out.out)
-    assert data["gaps"] == [{"value": 1.05, "reason": "made to fail at 1.05"}]
+    assert [g["value"] for g in data["gaps"]] == [1.05]
+    assert data["gaps"][0]["reason"].startswith("made to fail at 1.05 [band asked for at this value")
     assert "warning" in out.err and "1.05" in out.err
 
 
