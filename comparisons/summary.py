@@ -30,6 +30,7 @@ import re
 
 from ..limits import complement_intervals, intersect_intervals
 from ..paths import get_parameter, set_parameter
+from ..results import growth_classes
 
 #: Factor applied to every rod's bending stiffness for the rigid-body margin.
 RIGID_FACTOR = 1e12
@@ -245,7 +246,10 @@ def multibody_summary(result) -> list:
     list of dict
         ``{"label", "at", "stable" (True, False or None: undecided/failed),
         "exact" (the exact verdict there), "verdict" (the entry's), "frequency"
-        (rad/s, signed), "growth_rate" (1/s), "note"}``.
+        (rad/s, signed), "growth_rate" (1/s), "note", "exact_frequency" (rad/s),
+        "exact_growth_rate" (1/s), "frequency_verdict", "neutral"}``. ``neutral``: the
+        exact nutation there is neutral (|Re s| < NEUTRAL_FLOOR |s|, an undamped craft),
+        so no record length decides decay or growth: only the frequency is checked.
     """
     runs = {}
     for e in getattr(result, "entries", []) if result is not None else []:
@@ -253,16 +257,20 @@ def multibody_summary(result) -> list:
             continue
         at = getattr(e, "at", "") or ""
         r = runs.setdefault(at, {"label": e.label, "at": at, "stable": None, "exact": None, "verdict": None,
-                                 "frequency": None, "growth_rate": None, "note": ""})
+                                 "frequency": None, "growth_rate": None, "note": "", "exact_frequency": None,
+                                 "exact_growth_rate": None, "frequency_verdict": None, "neutral": False})
         if e.quantity == "stable":
             r.update(stable=None if e.value is None else bool(e.value),
                      exact=None if e.reference is None else bool(e.reference), verdict=e.verdict, label=e.label)
         elif e.quantity == "nutation" and e.component == "frequency":
-            r["frequency"] = e.value
+            r["frequency"], r["exact_frequency"], r["frequency_verdict"] = e.value, e.reference, e.verdict
         elif e.quantity == "nutation" and e.component == "growth rate":
-            r["growth_rate"] = e.value
+            r["growth_rate"], r["exact_growth_rate"] = e.value, e.reference
         if e.verdict == "error" and getattr(e, "note", ""):
             r["note"], r["verdict"] = e.note, "error"
+    for r in runs.values():
+        g, f = r["exact_growth_rate"], r["exact_frequency"]
+        r["neutral"] = bool(g is not None and f is not None and growth_classes([g], [f])[0] == 0)
     return list(runs.values())
 
 
@@ -328,12 +336,20 @@ def conclusion(s: dict) -> str:
     if mb:
         agree = [m for m in mb if m["stable"] is not None and m["exact"] is not None and m["stable"] == m["exact"]]
         bad = [m for m in mb if m["stable"] is not None and m["exact"] is not None and m["stable"] != m["exact"]]
-        und = len(mb) - len(agree) - len(bad)
+        und = [m for m in mb if m not in agree and m not in bad]
+        neutral = [m for m in und if m["stable"] is None and m["neutral"]]
         t = f"exudyn agrees in {len(agree)} of {len(mb)} runs"
         if bad:
             t = f"exudyn DISAGREES in {len(bad)} of {len(mb)} runs"
-        if und:
-            t += f" ({und} undecided or failed)"
+        notes = []
+        if neutral:
+            ok = sum(m["frequency_verdict"] == "pass" for m in neutral)
+            notes.append(f"{len(neutral)} undecided where the exact nutation is neutral (no damping: no record "
+                         f"length decides decay or growth), frequency passes in {ok} of them")
+        if len(und) > len(neutral):
+            notes.append(f"{len(und) - len(neutral)} undecided or failed")
+        if notes:
+            t += " (" + "; ".join(notes) + ")"
         parts.append(t)
     if s.get("failed_points"):
         parts.append(f"{s['failed_points']} figure points failed")
@@ -374,7 +390,10 @@ def summary_rows(summary: dict) -> list:
         where = at_text(m["at"])
         v = {True: "decaying (stable)", False: "growing (unstable)", None: "undecided/failed"}[m["stable"]]
         ex = {True: "stable", False: "unstable", None: "-"}[m["exact"]]
-        rows.append((f"exudyn @ {where}", f"{v}; exact {ex}; verdict {m['verdict']}"
+        neutral = ("; the exact nutation is neutral here (no damping): a record cannot decide decay or growth, "
+                   f"the frequency is checked ({m['frequency_verdict']})" if m.get("neutral") and m["stable"] is None
+                   else "")
+        rows.append((f"exudyn @ {where}", f"{v}; exact {ex}; verdict {m['verdict']}" + neutral
                      + (f"; {m['note'][:200]}" if m["note"] else "")))
     if s.get("failed_points"):
         rows.append(("failed points", f"{s['failed_points']} points of the figures could not be computed "

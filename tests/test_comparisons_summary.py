@@ -97,3 +97,37 @@ def test_parameter_paths_are_named_with_units():
     assert parameter_name("rods[*].bending_stiffness") == "boom EI [N m^2]"
     assert parameter_name("rods[1].tip_mass") == "rod 1 tip mass [kg]"
     assert parameter_name("rotors[0].momentum") == "rotor 0 momentum h [N m s]"
+
+
+def _multibody_entries(at, exact_growth, exact_stable, frequency_verdict="pass"):
+    from types import SimpleNamespace as E
+
+    common = dict(method="multibody", at=at, label="multibody 8 el", note="")
+    return [E(quantity="nutation", component="frequency", value=0.3779, reference=0.3776,
+              verdict=frequency_verdict, **common),
+            E(quantity="nutation", component="growth rate", value=7.7e-9, reference=exact_growth, verdict="pass",
+              **common),
+            E(quantity="stable", component="", value=None, reference=exact_stable, verdict="undecided", **common)]
+
+
+def test_exudyn_undecided_on_an_undamped_craft_is_reported_as_a_neutral_nutation_not_a_failure():
+    # an undamped craft (a user's soft-mast spinner): the exact nutation is neutral on both sides of
+    # the limit, so exudyn's fit is undecided by construction; the summary says so and that the
+    # frequency was checked, instead of "0 of 2 runs (2 undecided or failed)". A damped run that
+    # is undecided stays "undecided or failed"
+    from types import SimpleNamespace
+
+    from spinstab.comparisons.summary import conclusion, multibody_summary, summary_rows
+
+    entries = (_multibody_entries("", 0.0, True) + _multibody_entries("spin_rate=2.53814", 0.0, False)
+               + _multibody_entries("spin_rate=3.1", -2e-4, True))
+    mb = multibody_summary(SimpleNamespace(entries=entries))
+    assert [m["neutral"] for m in mb] == [True, True, False]
+    s = dict(stable=True, margin=66.5, rigid_margin=None, give_back=None, critical=[], false_stability=[],
+             scanned=[], multibody=mb, failed_points=0, errors=[])
+    text = conclusion(s)
+    assert ("exudyn agrees in 0 of 3 runs (2 undecided where the exact nutation is neutral (no damping: no record "
+            "length decides decay or growth), frequency passes in 2 of them; 1 undecided or failed)") in text
+    rows = dict(summary_rows(dict(s, conclusion=text, scanned=[], false_stability=[])))
+    assert "the exact nutation is neutral here" in rows["exudyn @ nominal"]
+    assert "neutral" not in rows["exudyn @ spin rate W = 3.1 rad/s"]
