@@ -453,6 +453,188 @@ def _boundary_lines(ax, ys, rows, columns=False, **kw):
         ax.plot(px, py, ls="", marker=".", ms=3, color=kw.get("color", "k"))
 
 
+def _segment_verdicts(nodes, sign, crossings):
+    """+1/-1 per interval between sorted ``crossings`` (m + 1 of them) from the grid verdicts
+    ``sign`` at ``nodes``: the nodes inside an interval, else the neighbour's flipped."""
+    seg = np.searchsorted(crossings, nodes)
+    # a grid point on a critical value (e.g. a limit at the range's end) tells neither side
+    span = max(float(np.ptp(nodes)), 1e-300)
+    on = np.array([np.any(np.abs(crossings - x) <= 1e-9 * span) for x in nodes], dtype=bool)
+    out = [None] * (len(crossings) + 1)
+    for q in range(len(out)):
+        inside = sign[(seg == q) & ~on]
+        if inside.size:
+            out[q] = float(inside[0])
+    known = [q for q, v in enumerate(out) if v is not None]
+    if not known:  # every grid point on a critical value
+        return np.array([float(sign[0]) * (-1.0) ** q for q in range(len(out))])
+    for q in range(len(out)):
+        if out[q] is None:
+            k = min(known, key=lambda r: abs(r - q))
+            out[q] = out[k] * (-1.0) ** abs(k - q)
+    return np.array(out)
+
+
+def _paired(a, b, xs, ya, yb, cols, lx, ly):
+    """The critical values of two neighbouring rows paired for interpolation, in the x axis' scale.
+
+    ``a``, ``b``: (sorted critical values, interval verdicts) of rows ya and yb (see
+    :func:`map_shading`). Equal counts with equal verdicts pair one to one. One fewer in one
+    row, whose verdicts are the other's without the last (first) interval, is the boundary
+    leaving through the right (left) edge between them: the missing value is extrapolated so
+    that the interpolated boundary meets that edge where its column's refined critical value
+    (``cols``, per grid column, y values) lies, else at the edge in the far row. Returns
+    (ca, cb, verdicts) or None (no pairing: the nearer row is used).
+    """
+    if a is None or b is None or a[0] is None or b[0] is None:
+        return None
+    (ca, va), (cb, vb) = a, b
+    if len(ca) == len(cb):
+        return (lx(ca), lx(cb), va) if np.array_equal(va, vb) else None
+    flip = len(ca) < len(cb)
+    (cs, vs), (cl, vl), (y_s, y_l) = ((ca, va), (cb, vb), (ya, yb)) if not flip else ((cb, vb), (ca, va), (yb, ya))
+    # cs: the row with more critical values; cl: the one that lost one
+    if len(cs) != len(cl) + 1:
+        return None
+    sides = [("right", slice(None, -1), xs.max(), -1), ("left", slice(1, None), xs.min(), 0)]
+    # both can fit the verdicts (a lost value at an edge leaves an empty interval): the edge nearer it first
+    sides.sort(key=lambda sd: abs(float(lx(cs[-1] if sd[0] == "right" else cs[0])) - float(lx(sd[2]))))
+    for side, kept, edge, col in sides:
+        if not np.array_equal(vs[kept], vl):
+            continue
+        lost = cs[-1] if side == "right" else cs[0]
+        exit_y = None
+        if cols and cols[col]:
+            inside = [v for v in cols[col] if min(ya, yb) < v < max(ya, yb)]
+            exit_y = inside[0] if len(inside) == 1 else None
+        x0, xe = float(lx(lost)), float(lx(edge))
+        if exit_y is None:  # just outside the picture (its interval stays outside)
+            far = xe + (1e-9 if side == "right" else -1e-9) * max(float(lx(xs.max()) - lx(xs.min())), 1e-300)
+        else:  # the lost value reaches the edge at exit_y: extrapolate it linearly to the far row
+            frac = (float(ly(y_l)) - float(ly(y_s))) / (float(ly(exit_y)) - float(ly(y_s)))
+            far = x0 + (xe - x0) * frac
+        padded = np.append(lx(cl), far) if side == "right" else np.insert(lx(cl), 0, far)
+        c_s, c_l = lx(cs), padded
+        return (c_s, c_l, vs) if not flip else (c_l, c_s, vs)
+    return None
+
+
+def _line_shading(xs, ys, verdict_grid, rows, cols, fine, sub):
+    """:func:`map_shading` along the grid rows (critical values ``rows`` per row, ``cols`` per
+    column for where a boundary leaves through a side): (x (fine,), y, field (len(y), fine))."""
+    xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
+    ex = _arr(verdict_grid)
+    lx = (lambda v: np.log(v)) if _is_log(xs) else (lambda v: np.asarray(v, dtype=float))
+    ly = (lambda v: np.log(v)) if _is_log(ys) else (lambda v: np.asarray(v, dtype=float))
+    fx = _grid(xs.min(), xs.max(), fine) if _is_log(xs) else np.linspace(xs.min(), xs.max(), fine)
+    rows = rows or [None] * len(ys)
+    per_row = []  # (crossings or None, segment verdicts or nearest-point field)
+    for verdicts, crossings in zip(ex, rows):
+        ok = np.isfinite(verdicts)
+        if not ok.any():
+            per_row.append(None)
+            continue
+        nodes, sign = xs[ok], np.where(verdicts[ok] > 0.5, 1.0, -1.0)
+        if crossings is None:
+            near = np.argmin(np.abs(lx(nodes)[None, :] - lx(fx)[:, None]), axis=1)
+            per_row.append((None, sign[near]))
+        else:
+            c = np.sort(np.asarray(crossings, dtype=float))
+            per_row.append((c, _segment_verdicts(nodes, sign, c)))
+
+    def shade(c, verdicts):
+        return verdicts[np.searchsorted(c, fx)]
+
+
+    fy, field = [], []
+    for j in range(len(ys)):
+        steps = [0.0] if j == len(ys) - 1 else [k / sub for k in range(sub)]
+        for t in steps:
+            a = per_row[j]
+            b = per_row[j + 1] if t > 0 else None
+            yv = float(np.exp((1 - t) * ly(ys[j]) + t * ly(ys[j + 1]))) if t > 0 and _is_log(ys) else (
+                float((1 - t) * ys[j] + t * ys[j + 1]) if t > 0 else float(ys[j]))
+            fy.append(yv)
+            near = a if (t <= 0.5 or b is None) else b
+            pair = _paired(a, b, xs, ys[j], ys[j + 1] if t > 0 else None, cols, lx, ly) if b is not None else None
+            if pair is not None:
+                ca, cb, verdicts = pair
+                c = (1 - t) * ca + t * cb  # (in the axis scale)
+                field.append(shade(np.exp(c) if _is_log(xs) else c, verdicts))
+            elif near is None:
+                field.append(np.full(fine, np.nan))
+            elif near[0] is None:
+                field.append(near[1])
+            else:
+                field.append(shade(*near))
+    return fx, np.array(fy), np.array(field)
+
+
+def map_shading(data: dict, fine: int = 400, sub: int = 8, modes: str | None = None):
+    """The stable/unstable shading of :func:`plot_map`: (x (fine,), y (fine,), field (fine, fine)).
+
+    ``modes``: None for the exact model, else an N of ``data["modal"]`` (its verdicts and
+    refined boundaries; the false-stability hatching is where it is +1 and the exact -1).
+
+    field = +1 stable, -1 unstable, NaN where a row has no verdict. Along each grid row the
+    verdict changes exactly at that row's refined exact critical values (``data["boundary"]``),
+    each interval between them taking the verdict of the grid points inside it (an interval
+    without one: its neighbour's, flipped); between two rows with as many critical values and
+    the same verdicts, ``sub`` rows in between with the critical values interpolated (in the
+    axes' scale: the straight lines :func:`plot_map` draws through them), else the nearer row's.
+    So the shading agrees with the boundary drawn. (Contouring the exact margin on the grid had
+    put the edge far from the boundary where the verdict comes from a supercritical rod: K > 0
+    there, drawn as -1 next to margins of tens of kg m^2, so the zero level sat next to the
+    unstable points; a soft-mast craft's map showed a stable wedge up to 1.5x the critical spin.)
+    A row whose search failed takes its grid verdicts at the nearest grid point. The same is
+    done along the columns with their refined critical values (``boundary_columns``), and
+    each point of the picture takes the rows' shading or the columns' after the kind of
+    critical value nearest to it (in the axes' scale, each axis as [0, 1]): a boundary that is
+    nearly level in y crosses few rows and every column (a hub-inertia map), a steep one the
+    other way round.
+    """
+    if modes is None:
+        verdict_grid, rows = data["exact"], data.get("boundary")
+        cols = data.get("boundary_columns")
+    else:
+        verdict_grid, rows = data["modal"][modes], data.get("modal_boundary", {}).get(modes)
+        cols = data.get("modal_boundary_columns", {}).get(modes)
+    from scipy.spatial import cKDTree
+
+    xs, ys = np.asarray(data["x"], dtype=float), np.asarray(data["y"], dtype=float)
+    grid = _arr(verdict_grid)
+    fx, fy_r, by_rows = _line_shading(xs, ys, grid, rows, cols, fine, sub)
+    fy, fx_c, by_cols = _line_shading(ys, xs, grid.T, cols, rows, fine, sub)
+    # both on the grid fine x by fine y (nearest of the other direction's sub-lines)
+    on_rows = by_rows[np.argmin(np.abs(fy_r[None, :] - fy[:, None]), axis=1)]
+    on_cols = by_cols[np.argmin(np.abs(fx_c[None, :] - fx[:, None]), axis=1)].T
+    sx = (lambda v: np.log(v)) if _is_log(xs) else (lambda v: np.asarray(v, dtype=float))
+    sy = (lambda v: np.log(v)) if _is_log(ys) else (lambda v: np.asarray(v, dtype=float))
+    span_x = max(float(sx(xs.max()) - sx(xs.min())), 1e-300)
+    span_y = max(float(sy(ys.max()) - sy(ys.min())), 1e-300)
+    pts, kind = [], []
+    for yv, row in zip(ys, rows or []):
+        for xc in row or []:
+            pts.append((xc, yv))
+            kind.append(0)
+    for xv, col in zip(xs, cols or []):
+        for yc in col or []:
+            pts.append((xv, yc))
+            kind.append(1)
+    if not pts or not any(kind):
+        return fx, fy, on_rows
+    if all(kind):
+        return fx, fy, on_cols
+    p = np.array(pts, dtype=float)
+    tree = cKDTree(np.column_stack([(sx(p[:, 0]) - sx(xs.min())) / span_x, (sy(p[:, 1]) - sy(ys.min())) / span_y]))
+    FX, FY = np.meshgrid((sx(fx) - sx(xs.min())) / span_x, (sy(fy) - sy(ys.min())) / span_y)
+    _, nearest = tree.query(np.column_stack([FX.ravel(), FY.ravel()]))
+    use_cols = np.array(kind)[nearest].reshape(FX.shape) == 1
+    return fx, fy, np.where(use_cols, on_cols, on_rows)
+
+
+
+
 def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
     """Stability map from :func:`map_data`; ``nominal`` = (x, y) of the case."""
     fig = Figure(figsize=(9.4, 5.2), layout="constrained")
@@ -463,10 +645,9 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
     failed = ~np.isfinite(ex)
     handles = [Patch(color="#d9ecd9", label="exact: stable"), Patch(color="#f4d6d6", label="exact: unstable")]
     if (~failed).any():
-        em = _arr(data["margin"])
-        field = np.where(failed, np.nan, np.where(np.isfinite(em) & ((ex > 0.5) == (em > 0)), em,
-                                                  np.where(ex > 0.5, 1.0, -1.0)))
-        ax.contourf(X, Y, np.ma.masked_invalid(field), levels=[-np.inf, 0.0, np.inf], colors=["#f4d6d6", "#d9ecd9"])
+        fx, fy, field = map_shading(data)
+        FX, FY = np.meshgrid(fx, fy)
+        ax.contourf(FX, FY, np.ma.masked_invalid(field), levels=[-np.inf, 0.0, np.inf], colors=["#f4d6d6", "#d9ecd9"])
     if failed.any():
         ax.contourf(X, Y, failed.astype(float), levels=[0.5, 1.5], colors=[FAILED_COLOUR], hatches=[FAILED_HATCH],
                     alpha=0.8)
@@ -494,7 +675,12 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
                                         "everywhere"))
         false = np.where((m > 0.5) & (ex < 0.5), 1.0, 0.0)
         if false.any():
-            ax.contourf(X, Y, false, levels=[0.5, 1.5], colors="none", hatches=[hatches.get(n, "..")])
+            # where the refined boundaries put it (the grid points counted in the legend)
+            fx, fy, mf = map_shading(data, modes=n)
+            _, _, ef = map_shading(data)
+            FX, FY = np.meshgrid(fx, fy)
+            ax.contourf(FX, FY, np.where((mf > 0) & (ef < 0), 1.0, 0.0), levels=[0.5, 1.5], colors="none",
+                        hatches=[hatches.get(n, "..")])
             handles.append(Patch(facecolor="none", edgecolor=col, hatch=hatches.get(n, ".."),
                                  label=f"false stability, N={n} ({int(false.sum())} grid points)"))
     if nominal is not None:

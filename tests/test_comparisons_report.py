@@ -5,6 +5,7 @@ import re
 import subprocess
 import sys
 
+import numpy as np
 import pytest
 
 from spinstab.cli import main
@@ -79,3 +80,44 @@ def test_compare_bad_input_exit_2(tmp_path, capsys):
     assert main(["compare", str(CASE), "--methods", "fem"]) == 2
     assert "--methods" in capsys.readouterr().err
     assert main(["compare", str(tmp_path / "missing.toml")]) == 2
+
+
+def _map_data(xs, ys, stable, row_crossings, col_crossings):
+    """Map data as map_data returns it for a known boundary (verdicts on the grid, refined crossings)."""
+    return {"x": list(xs), "y": list(ys), "x_path": "spin_rate", "y_path": "rods[*].bending_stiffness",
+            "exact": [[1.0 if stable(x, y) else 0.0 for x in xs] for y in ys],
+            "boundary": [row_crossings(y) for y in ys], "boundary_columns": [col_crossings(x) for x in xs],
+            "modal": {}, "basis": "cantilever"}
+
+
+@pytest.mark.parametrize("boundary", ["steep", "level"])
+def test_map_shading_changes_verdict_at_the_refined_boundary_not_between_grid_points(boundary):
+    # a coarse 6 x 5 grid and a straight boundary known exactly: the shading must switch at the
+    # refined critical values (within the fine sampling), not halfway between grid points as the
+    # contour of the grid's verdicts or margins did (a soft mast's map had a stable wedge up to 1.5x
+    # the critical spin). Steep: crossings on every row; level (y = 2 + 0.1 x): on few rows, every column
+    from spinstab.comparisons.figures import map_shading
+
+    xs, ys = np.linspace(0.0, 5.0, 6), np.linspace(0.0, 4.0, 5)
+    if boundary == "steep":
+        line = lambda y: 0.7 + 0.9 * y  # noqa: E731  (x of the boundary at y)
+        stable = lambda x, y: x < line(y)  # noqa: E731
+        rows = lambda y: [line(y)] if 0 <= line(y) <= 5 else []  # noqa: E731
+        cols = lambda x: [(x - 0.7) / 0.9] if 0 <= (x - 0.7) / 0.9 <= 4 else []  # noqa: E731
+    else:
+        stable = lambda x, y: y > 2 + 0.1 * x  # noqa: E731
+        rows = lambda y: [(y - 2) / 0.1] if 0 <= (y - 2) / 0.1 <= 5 else []  # noqa: E731
+        cols = lambda x: [2 + 0.1 * x]  # noqa: E731
+    fx, fy, field = map_shading(_map_data(xs, ys, stable, rows, cols), fine=200)
+    truth = np.array([[1.0 if stable(x, y) else -1.0 for x in fx] for y in fy])
+    wrong = field != truth
+    # only next to the boundary: within half a sub-row (map_shading puts 8 between grid rows,
+    # 1 / 8 of their spacing 1) plus one fine step (5 / 199 in x, 4 / 199 in y) of it
+    X, Y = np.meshgrid(fx, fy)
+    if boundary == "steep":
+        distance = np.abs(X - (0.7 + 0.9 * Y)) / np.hypot(1, 0.9)
+    else:
+        distance = np.abs(Y - (2 + 0.1 * X)) / np.hypot(1, 0.1)
+    # (the nearest grid point's verdict: 5.6-6.3 % of the picture wrong, up to 0.47 from the line)
+    assert wrong.mean() < 0.02
+    assert np.all(distance[wrong] < 0.5 / 8 + 5 / 199)
