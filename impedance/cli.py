@@ -110,7 +110,7 @@ def _cmd_frequencies(args):
         print(f"  (the nutation lies above the band asked for, 0..{out['max_frequency']:g} rad/s: "
               "not among the roots listed)")
     if n.get("ambiguous"):
-        print("  ambiguous (a veering with a rod mode); candidates: "
+        print("  ambiguous (another hub mode of the same kind could carry the name); candidates: "
               + ", ".join(f"{c[1]:.8g} rad/s (growth {c[0]:.3e})" for c in n.get("candidates", [])))
     for g in out.get("growing_rod_modes", []):
         print(f"growing rod mode {g['s'][1]:.8g} rad/s, growth rate {g['s'][0]:.4e} 1/s "

@@ -25,7 +25,8 @@ class NutationMode:
     #: "prograde" (with the spin), "retrograde", "divergent" (real root), or "neutral"
     #: (zero frequency: a rigid craft with K = 0, e.g. a bare hub with I1 = I2 = I3)
     direction: str
-    #: another root could carry the name as well (a veering with a rod mode)
+    #: another root could carry the name as well (a veering with a rod mode, or several growing
+    #: hub modes beyond the limit with a supercritical rod)
     ambiguous: bool = False
     #: the roots it is ambiguous with, as [Re s, Im s] (the chosen one first); empty if unambiguous
     candidates: list = field(default_factory=list)

@@ -40,7 +40,9 @@ class Identification:
         (a veering with a rod mode): either could carry the name; also where
         the root continued from the rigid body had less than half the hub
         share of the best candidate and was overruled (it slipped to a rod
-        branch at a veering).
+        branch at a veering); and beyond the limit where several candidates
+        grow with at least half its hub share (a supercritical rod adds a
+        growing mode of its own: the energy argument no longer singles one out).
     candidates : list of int
         Indices of the chosen root and of the roots it is ambiguous with.
     growing_other : list of int
@@ -140,6 +142,11 @@ def identify(s, share, growing, unstable: bool, continued: int | None = None,
              and share[k] >= 0.5 * share[i]]
     if override is not None and override not in close:
         close.append(override)
+    if unstable and growing[i]:
+        # beyond the limit with every rod subcritical exactly one mode grows (the energy
+        # argument); several growing hub modes (a supercritical rod adds one of its own, with as
+        # large a hub share) leave the choice open: the others are candidates too
+        close += [k for k in pool if k != i and k not in close and growing[k] and share[k] >= 0.5 * share[i]]
     others = [k for k in range(n) if growing[k] and k != i]
     return Identification(index=int(i), ambiguous=bool(close), candidates=[int(i)] + [int(k) for k in close],
                           growing_other=[int(k) for k in others])

@@ -331,3 +331,40 @@ def test_ambiguous_nutation_json_lists_the_candidates():
     d = mode.to_dict()
     assert d["ambiguous"] is True and d["candidates"] == [[-1e-3, 0.3], [-1e-3, 0.309]]
     assert "candidates" not in NutationMode(0.3, -1e-3, "prograde").to_dict()
+
+
+def prowheel(spin_rate):
+    """ProWheel (a user's craft): prolate hub, 40 N m s wheel, four damped 12 m booms with tips,
+    an axial boom along -3 (supercritical from 3.416 rad/s)."""
+    radial = dict(length=12.0, mass_per_length=0.08, bending_stiffness=6.0, root=0.9, tip_mass=0.5, damping=0.01)
+    rods = tuple(Rod("radial", azimuth_deg=a, **radial) for a in (0.0, 90.0, 180.0, 270.0))
+    rods += (Rod("axial", 3.0, 0.6, 150.0, root=1.2, direction="-3", tip_mass=1.0, damping=0.01),)
+    return System(spin_rate=spin_rate, body=Body(800.0, (900.0, 850.0, 500.0)), rods=rods,
+                  rotors=(Rotor(momentum=40.0),), name="ProWheel")
+
+
+@pytest.mark.parametrize("spin_rate", [4.0, 4.3])
+def test_two_growing_hub_modes_beyond_the_limit_with_a_supercritical_rod_are_reported_ambiguous(spin_rate):
+    # ProWheel beyond its limit (K negative definite) with its axial boom supercritical: two hub
+    # modes grow (share 0.98 and 1.0), the one K governs (1.49 / 1.62 rad/s, continuous from below
+    # the boom's critical spin) and the boom's own (0.55 / 0.84 rad/s, born at zero frequency at
+    # 3.416 rad/s). The rule's choice (nearest the quasi-static estimate) changes between them at
+    # ~4.25 rad/s (neither the estimate, the continuation from the rigid craft nor the branch from
+    # the critical inertia follows one of them at every speed): the result says it is ambiguous
+    # and lists both, the other as the growing rod mode; the roots against the modal model
+    system = prowheel(spin_rate)
+    st = stability(system)
+    assert not st.stable and st.margin < 0 and st.supercritical_rods == [4]
+    res = natural_frequencies(system, max_frequency=2.0)
+    nut = res.nutation
+    assert nut.ambiguous and nut.growth_rate > 0 and nut.direction == "retrograde"
+    cands = sorted((complex(*c) for c in nut.candidates), key=lambda c: c.imag)
+    assert len(cands) == 2 and all(c.real > 0 for c in cands)
+    other = [c for c in cands if abs(c - complex(nut.growth_rate, nut.frequency)) > 1e-9]
+    assert [complex(*g["s"]) for g in res.growing_rod_modes] == pytest.approx(other, rel=1e-12)
+    ev, _ = ModalModel(system, 32, "rotating").nontrivial_poles()
+    for c in cands:
+        assert np.min(np.abs(ev - c)) <= 1e-7 * abs(c)
+    alone = nutation(system)
+    assert alone.ambiguous and complex(alone.growth_rate, alone.frequency) == pytest.approx(
+        complex(nut.growth_rate, nut.frequency), rel=1e-12)
