@@ -166,7 +166,7 @@ def campbell_data(system, path: str, lo: float, hi: float, points: int = 40, mod
     -------
     dict
         ``x`` (parameter values), ``exact`` (per x: list of [Re s, Im s, kind]),
-        ``nutation`` (per x: [Re s, Im s, direction] or None), ``failed``
+        ``nutation`` (per x: [Re s, Im s, direction, ambiguous] or None), ``failed``
         (per x: bool), ``modal`` (N -> per x: list of [Re s, Im s, kind]),
         ``critical`` (exact limits in [lo, hi]), ``errors`` (messages),
         ``bands`` (per x: the band's upper end, rad/s), ``max_frequency`` (their maximum),
@@ -191,7 +191,8 @@ def campbell_data(system, path: str, lo: float, hi: float, points: int = 40, mod
         try:
             fr = impedance.natural_frequencies(set_parameter(system, path, float(xv)))
             exact[i] = [[float(r.s.real), float(r.s.imag), r.kind] for r in fr.roots]
-            nut[i] = [float(fr.nutation.growth_rate), float(fr.nutation.frequency), fr.nutation.direction]
+            nut[i] = [float(fr.nutation.growth_rate), float(fr.nutation.frequency), fr.nutation.direction,
+                      bool(fr.nutation.ambiguous)]
             bands[i] = float(fr.max_frequency)
         except Exception as err:  # drawn as failed, counted, and said why
             exact[i], failed[i] = [], True
@@ -242,6 +243,9 @@ def _campbell_panel(ax, data, norm, zoom=False):
         face = np.where(cls[:, None] > 0, colors.to_rgba("C3"), np.where(cls[:, None] < 0, colors.to_rgba("C0"),
                                                                           colors.to_rgba("w")))
         ax.scatter(xn, fn, s=42 if zoom else 30, marker=marker, c=face, edgecolors="k", linewidths=0.7, zorder=4)
+    amb = [(xv, n[1]) for xv, n in zip(x, data.get("nutation", [])) if n and len(n) > 3 and n[3]]
+    if amb:  # another hub mode could carry the name there (its candidates: the JSON)
+        ax.scatter(*zip(*amb), s=120 if zoom else 90, facecolors="none", edgecolors="C1", linewidths=1.3, zorder=5)
     styles = {"1": ("C2", "+"), "2": ("k", "x")}
     for n, per_x in data["modal"].items():
         mp = [(xv, s_im) for xv, roots in zip(x, per_x) for _, s_im, _ in roots]
@@ -312,6 +316,9 @@ def plot_campbell(data: dict, title: str = "") -> Figure:
                Line2D([], [], marker="+", ls="", color="C2", label="modal N=1 cantilever"),
                Line2D([], [], marker="x", ls="", color="k", label="modal N=2 cantilever"),
                Line2D([], [], color="k", ls="--", label="exact stability limit (refined)")]
+    if any(n and len(n) > 3 and n[3] for n in data.get("nutation", [])):
+        handles.append(Line2D([], [], marker="o", ls="", mfc="none", mec="C1", mew=1.3, ms=9,
+                              label="nutation ambiguous (another hub mode could carry the name)"))
     if data["path"] == "spin_rate":
         handles.append(Line2D([], [], color="grey", ls=":", label="Im s = W"))
     for i, c in data.get("rod_critical", {}).items():
