@@ -121,3 +121,19 @@ def test_map_shading_changes_verdict_at_the_refined_boundary_not_between_grid_po
     # (the nearest grid point's verdict: 5.6-6.3 % of the picture wrong, up to 0.47 from the line)
     assert wrong.mean() < 0.02
     assert np.all(distance[wrong] < 0.5 / 8 + 5 / 199)
+
+
+def test_campbell_marks_an_ambiguous_nutation_and_stores_the_flag():
+    # ProWheel beyond its limit with its axial boom supercritical: two growing hub modes, the
+    # identification ambiguous at 4.0 and 4.3 rad/s (tests/test_impedance_nutation_identity.py);
+    # the report's Campbell data carry the flag and the figure circles those points
+    from spinstab.comparisons.figures import campbell_data, plot_campbell
+
+    from test_impedance_nutation_identity import prowheel
+
+    data = campbell_data(prowheel(1.2), "spin_rate", 4.0, 4.3, points=2, critical=[])
+    assert [n[3] for n in data["nutation"]] == [True, True]
+    fig = plot_campbell(data, "ProWheel")
+    labels = [t.get_text() for t in fig.legends[0].get_texts()] if fig.legends else [
+        t.get_text() for ax in fig.axes for lg in [ax.get_legend()] if lg for t in lg.get_texts()]
+    assert any(lb.startswith("nutation ambiguous") for lb in labels)
