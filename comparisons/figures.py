@@ -437,24 +437,44 @@ def _arr(a):
     return np.array([[np.nan if v is None else v for v in row] for row in a], dtype=float)
 
 
-def _boundary_lines(ax, ys, rows, columns=False, **kw):
+def _boundary_lines(ax, ys, rows, columns=False, verdicts=None, along=None, **kw):
     """Draw refined boundary points (one list of x per row, or of y per column) as lines through
-    matching neighbours."""
+    matching neighbours.
+
+    ``verdicts`` (the grid's, rows x columns) and ``along`` (the coordinates along the lines):
+    neighbouring lines are joined only where their intervals between critical values have the
+    same verdicts (:func:`_segment_verdicts`), not merely as many critical values: in a band
+    of stability one column can cross the lower boundary and the next the upper one.
+    """
+    grid = None if verdicts is None else (_arr(verdicts).T if columns else _arr(verdicts))
+    along = None if along is None else np.asarray(along, dtype=float)
+
+    def pattern(k, line):
+        if grid is None or along is None:
+            return None
+        ok = np.isfinite(grid[k])
+        if not ok.any():
+            return None
+        return _segment_verdicts(along[ok], np.where(grid[k][ok] > 0.5, 1.0, -1.0),
+                                 np.sort(np.asarray(line, dtype=float)))
+
     pts_x, pts_y = [], []
     prev = None
-    for yv, row in zip(ys, rows):
+    for k, (yv, row) in enumerate(zip(ys, rows)):
         if row is None:
             prev = None
             continue
         pts_x += row
         pts_y += [yv] * len(row)
-        if prev is not None and len(prev[1]) == len(row):
-            for a, b in zip(prev[1], row):
+        pat = pattern(k, row)
+        if prev is not None and len(prev[1]) == len(row) and (
+                pat is None or prev[2] is None or np.array_equal(pat, prev[2])):
+            for a, b in zip(sorted(prev[1]), sorted(row)):
                 if columns:
                     ax.plot([prev[0], yv], [a, b], **kw)
                 else:
                     ax.plot([a, b], [prev[0], yv], **kw)
-        prev = (yv, row)
+        prev = (yv, row, pat)
     if pts_x:
         px, py = (pts_y, pts_x) if columns else (pts_x, pts_y)
         ax.plot(px, py, ls="", marker=".", ms=3, color=kw.get("color", "k"))
@@ -528,7 +548,9 @@ def _paired(a, b, xs, ya, yb, cols, lx, ly):
 
 def _line_shading(xs, ys, verdict_grid, rows, cols, fine, sub):
     """:func:`map_shading` along the grid rows (critical values ``rows`` per row, ``cols`` per
-    column for where a boundary leaves through a side): (x (fine,), y, field (len(y), fine))."""
+    column for where a boundary leaves through a side): (x (fine,), y, field (len(y), fine),
+    good (len(y),): the line is a grid row with its critical values or interpolated between two
+    paired rows, not the nearer row's copy)."""
     xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
     ex = _arr(verdict_grid)
     lx = (lambda v: np.log(v)) if _is_log(xs) else (lambda v: np.asarray(v, dtype=float))
@@ -553,7 +575,7 @@ def _line_shading(xs, ys, verdict_grid, rows, cols, fine, sub):
         return verdicts[np.searchsorted(c, fx)]
 
 
-    fy, field = [], []
+    fy, field, good = [], [], []
     for j in range(len(ys)):
         steps = [0.0] if j == len(ys) - 1 else [k / sub for k in range(sub)]
         for t in steps:
@@ -564,6 +586,7 @@ def _line_shading(xs, ys, verdict_grid, rows, cols, fine, sub):
             fy.append(yv)
             near = a if (t <= 0.5 or b is None) else b
             pair = _paired(a, b, xs, ys[j], ys[j + 1] if t > 0 else None, cols, lx, ly) if b is not None else None
+            good.append(pair is not None or (t == 0 and a is not None and a[0] is not None))
             if pair is not None:
                 ca, cb, verdicts = pair
                 c = (1 - t) * ca + t * cb  # (in the axis scale)
@@ -574,7 +597,7 @@ def _line_shading(xs, ys, verdict_grid, rows, cols, fine, sub):
                 field.append(near[1])
             else:
                 field.append(shade(*near))
-    return fx, np.array(fy), np.array(field)
+    return fx, np.array(fy), np.array(field), np.array(good, dtype=bool)
 
 
 def map_shading(data: dict, fine: int = 400, sub: int = 8, modes: str | None = None):
@@ -610,11 +633,14 @@ def map_shading(data: dict, fine: int = 400, sub: int = 8, modes: str | None = N
 
     xs, ys = np.asarray(data["x"], dtype=float), np.asarray(data["y"], dtype=float)
     grid = _arr(verdict_grid)
-    fx, fy_r, by_rows = _line_shading(xs, ys, grid, rows, cols, fine, sub)
-    fy, fx_c, by_cols = _line_shading(ys, xs, grid.T, cols, rows, fine, sub)
+    fx, fy_r, by_rows, good_r = _line_shading(xs, ys, grid, rows, cols, fine, sub)
+    fy, fx_c, by_cols, good_c = _line_shading(ys, xs, grid.T, cols, rows, fine, sub)
     # both on the grid fine x by fine y (nearest of the other direction's sub-lines)
-    on_rows = by_rows[np.argmin(np.abs(fy_r[None, :] - fy[:, None]), axis=1)]
-    on_cols = by_cols[np.argmin(np.abs(fx_c[None, :] - fx[:, None]), axis=1)].T
+    ir = np.argmin(np.abs(fy_r[None, :] - fy[:, None]), axis=1)
+    ic = np.argmin(np.abs(fx_c[None, :] - fx[:, None]), axis=1)
+    on_rows, on_cols = by_rows[ir], by_cols[ic].T
+    rows_good = np.broadcast_to(good_r[ir][:, None], on_rows.shape)
+    cols_good = np.broadcast_to(good_c[ic][None, :], on_rows.shape)
     sx = (lambda v: np.log(v)) if _is_log(xs) else (lambda v: np.asarray(v, dtype=float))
     sy = (lambda v: np.log(v)) if _is_log(ys) else (lambda v: np.asarray(v, dtype=float))
     span_x = max(float(sx(xs.max()) - sx(xs.min())), 1e-300)
@@ -637,6 +663,9 @@ def map_shading(data: dict, fine: int = 400, sub: int = 8, modes: str | None = N
     FX, FY = np.meshgrid((sx(fx) - sx(xs.min())) / span_x, (sy(fy) - sy(ys.min())) / span_y)
     _, nearest = tree.query(np.column_stack([FX.ravel(), FY.ravel()]))
     use_cols = np.array(kind)[nearest].reshape(FX.shape) == 1
+    # a direction that copied the nearer line there (its lines could not be paired) gives way
+    # to one that interpolated
+    use_cols = np.where(cols_good & ~rows_good, True, np.where(rows_good & ~cols_good, False, use_cols))
     return fx, fy, np.where(use_cols, on_cols, on_rows)
 
 
@@ -662,8 +691,9 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
         handles.append(Patch(facecolor=FAILED_COLOUR, hatch=FAILED_HATCH, edgecolor="0.3",
                              label=f"exact model FAILED ({int(failed.sum())} of {failed.size} points)"))
     if any(r for r in data.get("boundary", []) + data.get("boundary_columns", []) if r):
-        _boundary_lines(ax, ys, data["boundary"], color="k", lw=2)
-        _boundary_lines(ax, xs, data.get("boundary_columns", []), columns=True, color="k", lw=2)
+        _boundary_lines(ax, ys, data["boundary"], verdicts=data["exact"], along=xs, color="k", lw=2)
+        _boundary_lines(ax, xs, data.get("boundary_columns", []), columns=True, verdicts=data["exact"], along=ys,
+                        color="k", lw=2)
         handles.append(Line2D([], [], color="k", lw=2, marker=".", label="exact boundary (refined on grid lines)"))
     hatches = {"1": "////", "2": "\\\\\\\\"}
     cols = {"1": "C2", "2": "C1"}
@@ -673,8 +703,8 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
         rows = data.get("modal_boundary", {}).get(n, [])
         cols_n = data.get("modal_boundary_columns", {}).get(n, [])
         if any(r for r in rows + cols_n if r):
-            _boundary_lines(ax, ys, rows, color=col, lw=1.5, ls="--")
-            _boundary_lines(ax, xs, cols_n, columns=True, color=col, lw=1.5, ls="--")
+            _boundary_lines(ax, ys, rows, verdicts=a, along=xs, color=col, lw=1.5, ls="--")
+            _boundary_lines(ax, xs, cols_n, columns=True, verdicts=a, along=ys, color=col, lw=1.5, ls="--")
             handles.append(Line2D([], [], color=col, ls="--", label=f"N={n} {data['basis']} boundary (refined)"))
         elif np.isfinite(m).any():
             handles.append(Line2D([], [], color=col, ls="--",

@@ -137,3 +137,32 @@ def test_campbell_marks_an_ambiguous_nutation_and_stores_the_flag():
     labels = [t.get_text() for t in fig.legends[0].get_texts()] if fig.legends else [
         t.get_text() for ax in fig.axes for lg in [ax.get_legend()] if lg for t in lg.get_texts()]
     assert any(lb.startswith("nutation ambiguous") for lb in labels)
+
+
+def test_map_of_a_band_of_stability_on_log_axes_with_a_failed_row():
+    # stable between x = 0.5 y^0.3 and x = 3 y^0.2 (two critical values per row), log axes, the
+    # search of one row failed: the shading follows both boundaries, and no boundary line joins a
+    # column crossing the lower boundary to a neighbour crossing the upper one (as many critical
+    # values, other verdicts: such a line had been drawn across the band)
+    from spinstab.comparisons.figures import map_shading, plot_map
+
+    lo, hi = (lambda y: 0.5 * y ** 0.3), (lambda y: 3.0 * y ** 0.2)
+    xs, ys = np.geomspace(0.1, 10.0, 9), np.geomspace(1.0, 100.0, 7)
+    stable = lambda x, y: (x > lo(y)) & (x < hi(y))  # noqa: E731
+    rows = lambda y: [v for v in (lo(y), hi(y)) if 0.1 <= v <= 10]  # noqa: E731
+    cols = lambda x: sorted(v for v in ((x / 0.5) ** (1 / 0.3), (x / 3.0) ** (1 / 0.2)) if 1 <= v <= 100)  # noqa: E731
+    data = _map_data(xs, ys, stable, rows, cols)
+    data["boundary"][3] = None
+    fx, fy, field = map_shading(data, fine=300)
+    X, Y = np.meshgrid(fx, fy)
+    wrong = field != np.where(stable(X, Y), 1.0, -1.0)
+    distance = np.minimum(np.abs(np.log(X / lo(Y))), np.abs(np.log(X / hi(Y))))  # in log x
+    assert wrong.mean() < 0.02 and np.all(distance[wrong] < 0.05)
+    ax = plot_map(data).axes[0]
+    for line in ax.get_lines():
+        x, y = line.get_xdata(), line.get_ydata()
+        if len(x) == 2 and line.get_linestyle() != "None":
+            on = [min(abs(np.log(a / lo(b))), abs(np.log(a / hi(b)))) < 1e-9 for a, b in zip(x, y)]
+            same = abs(np.log(x[0] / lo(y[0]))) < 1e-9 and abs(np.log(x[1] / lo(y[1]))) < 1e-9 or (
+                abs(np.log(x[0] / hi(y[0]))) < 1e-9 and abs(np.log(x[1] / hi(y[1]))) < 1e-9)
+            assert all(on) and same
