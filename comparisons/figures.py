@@ -37,7 +37,7 @@ from matplotlib.lines import Line2D
 from matplotlib.patches import Patch
 
 from ..paths import set_parameter
-from ..results import NEUTRAL_FLOOR, growth_classes, growth_norm, growth_ticks
+from ..results import NEUTRAL_FLOOR, growth_classes, growth_norm, label_growth_colorbar
 from .summary import parameter_name
 
 _BASIS_STYLE = {"cantilever": ("C1", "o-"), "rotating": ("C4", "s--")}
@@ -304,9 +304,7 @@ def plot_campbell(data: dict, title: str = "") -> Figure:
                  + (f", {data.get('n_failed', 0)} FAILED" if data.get("n_failed") else "") + ")", fontsize=9)
     if sc is not None:
         cb = fig.colorbar(sc, ax=[ax, axz], location="right", shrink=0.8, pad=0.01)
-        ticks = growth_ticks(norm)
-        cb.set_ticks(ticks)
-        cb.set_ticklabels([f"{t:.1e}" if t else "0" for t in ticks])
+        label_growth_colorbar(cb)
         cb.set_label(f"growth rate Re s [1/s] (|Re s| < {NEUTRAL_FLOOR:g} |s|: neutral)", fontsize=7)
     handles = [Line2D([], [], marker="o", ls="", mfc="none", mec="0.45", label="exact root, neutral"),
                Line2D([], [], marker="o", ls="", color="C3", label="exact root, growing"),
@@ -433,11 +431,20 @@ def map_data(system, x: dict, y: dict, nx: int = 24, ny: int = 18, modes=(1, 2),
             "errors": errors[:20], "n_errors": len(errors)}
 
 
+def _scale(values):
+    """(forward, inverse) of the axis scale of ``values``: log and exp on a log axis
+    (:func:`_is_log`), else the identity (both as float arrays)."""
+    if _is_log(values):
+        return np.log, np.exp
+    ident = (lambda v: np.asarray(v, dtype=float))  # noqa: E731
+    return ident, ident
+
+
 def _arr(a):
     return np.array([[np.nan if v is None else v for v in row] for row in a], dtype=float)
 
 
-def _boundary_lines(ax, ys, rows, columns=False, verdicts=None, along=None, **kw):
+def _boundary_lines(ax, ys, rows, verdicts, along, columns=False, **kw):
     """Draw refined boundary points (one list of x per row, or of y per column) as lines through
     matching neighbours.
 
@@ -446,12 +453,10 @@ def _boundary_lines(ax, ys, rows, columns=False, verdicts=None, along=None, **kw
     same verdicts (:func:`_segment_verdicts`), not merely as many critical values: in a band
     of stability one column can cross the lower boundary and the next the upper one.
     """
-    grid = None if verdicts is None else (_arr(verdicts).T if columns else _arr(verdicts))
-    along = None if along is None else np.asarray(along, dtype=float)
+    grid = _arr(verdicts).T if columns else _arr(verdicts)
+    along = np.asarray(along, dtype=float)
 
     def pattern(k, line):
-        if grid is None or along is None:
-            return None
         ok = np.isfinite(grid[k])
         if not ok.any():
             return None
@@ -467,6 +472,7 @@ def _boundary_lines(ax, ys, rows, columns=False, verdicts=None, along=None, **kw
         pts_x += row
         pts_y += [yv] * len(row)
         pat = pattern(k, row)
+        # (a line without verdicts, the model failed on it all: joined by count alone)
         if prev is not None and len(prev[1]) == len(row) and (
                 pat is None or prev[2] is None or np.array_equal(pat, prev[2])):
             for a, b in zip(sorted(prev[1]), sorted(row)):
@@ -553,9 +559,8 @@ def _line_shading(xs, ys, verdict_grid, rows, cols, fine, sub):
     paired rows, not the nearer row's copy)."""
     xs, ys = np.asarray(xs, dtype=float), np.asarray(ys, dtype=float)
     ex = _arr(verdict_grid)
-    lx = (lambda v: np.log(v)) if _is_log(xs) else (lambda v: np.asarray(v, dtype=float))
-    ly = (lambda v: np.log(v)) if _is_log(ys) else (lambda v: np.asarray(v, dtype=float))
-    fx = _grid(xs.min(), xs.max(), fine) if _is_log(xs) else np.linspace(xs.min(), xs.max(), fine)
+    (lx, ex_x), (ly, ex_y) = _scale(xs), _scale(ys)
+    fx = _grid(xs.min(), xs.max(), fine)
     rows = rows or [None] * len(ys)
     per_row = []  # (crossings or None, segment verdicts or nearest-point field)
     for verdicts, crossings in zip(ex, rows):
@@ -574,23 +579,19 @@ def _line_shading(xs, ys, verdict_grid, rows, cols, fine, sub):
     def shade(c, verdicts):
         return verdicts[np.searchsorted(c, fx)]
 
-
     fy, field, good = [], [], []
     for j in range(len(ys)):
         steps = [0.0] if j == len(ys) - 1 else [k / sub for k in range(sub)]
         for t in steps:
             a = per_row[j]
             b = per_row[j + 1] if t > 0 else None
-            yv = float(np.exp((1 - t) * ly(ys[j]) + t * ly(ys[j + 1]))) if t > 0 and _is_log(ys) else (
-                float((1 - t) * ys[j] + t * ys[j + 1]) if t > 0 else float(ys[j]))
-            fy.append(yv)
+            fy.append(float(ex_y((1 - t) * ly(ys[j]) + t * ly(ys[j + 1]))) if t > 0 else float(ys[j]))
             near = a if (t <= 0.5 or b is None) else b
             pair = _paired(a, b, xs, ys[j], ys[j + 1] if t > 0 else None, cols, lx, ly) if b is not None else None
             good.append(pair is not None or (t == 0 and a is not None and a[0] is not None))
             if pair is not None:
                 ca, cb, verdicts = pair
-                c = (1 - t) * ca + t * cb  # (in the axis scale)
-                field.append(shade(np.exp(c) if _is_log(xs) else c, verdicts))
+                field.append(shade(ex_x((1 - t) * ca + t * cb), verdicts))  # (interpolated in the axis scale)
             elif near is None:
                 field.append(np.full(fine, np.nan))
             elif near[0] is None:
@@ -641,8 +642,7 @@ def map_shading(data: dict, fine: int = 400, sub: int = 8, modes: str | None = N
     on_rows, on_cols = by_rows[ir], by_cols[ic].T
     rows_good = np.broadcast_to(good_r[ir][:, None], on_rows.shape)
     cols_good = np.broadcast_to(good_c[ic][None, :], on_rows.shape)
-    sx = (lambda v: np.log(v)) if _is_log(xs) else (lambda v: np.asarray(v, dtype=float))
-    sy = (lambda v: np.log(v)) if _is_log(ys) else (lambda v: np.asarray(v, dtype=float))
+    (sx, _), (sy, _) = _scale(xs), _scale(ys)
     span_x = max(float(sx(xs.max()) - sx(xs.min())), 1e-300)
     span_y = max(float(sy(ys.max()) - sy(ys.min())), 1e-300)
     pts, kind = [], []
@@ -669,8 +669,6 @@ def map_shading(data: dict, fine: int = 400, sub: int = 8, modes: str | None = N
     return fx, fy, np.where(use_cols, on_cols, on_rows)
 
 
-
-
 def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
     """Stability map from :func:`map_data`; ``nominal`` = (x, y) of the case."""
     fig = Figure(figsize=(9.4, 5.2), layout="constrained")
@@ -680,10 +678,11 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
     ex = _arr(data["exact"])
     failed = ~np.isfinite(ex)
     handles = [Patch(color="#d9ecd9", label="exact: stable"), Patch(color="#f4d6d6", label="exact: unstable")]
-    if (~failed).any():
-        fx, fy, field = map_shading(data)
+    fx, fy, exact_field = map_shading(data) if (~failed).any() else (None, None, None)
+    if exact_field is not None:
         FX, FY = np.meshgrid(fx, fy)
-        ax.contourf(FX, FY, np.ma.masked_invalid(field), levels=[-np.inf, 0.0, np.inf], colors=["#f4d6d6", "#d9ecd9"])
+        ax.contourf(FX, FY, np.ma.masked_invalid(exact_field), levels=[-np.inf, 0.0, np.inf],
+                    colors=["#f4d6d6", "#d9ecd9"])
     if failed.any():
         ax.contourf(X, Y, failed.astype(float), levels=[0.5, 1.5], colors=[FAILED_COLOUR], hatches=[FAILED_HATCH],
                     alpha=0.8)
@@ -691,9 +690,8 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
         handles.append(Patch(facecolor=FAILED_COLOUR, hatch=FAILED_HATCH, edgecolor="0.3",
                              label=f"exact model FAILED ({int(failed.sum())} of {failed.size} points)"))
     if any(r for r in data.get("boundary", []) + data.get("boundary_columns", []) if r):
-        _boundary_lines(ax, ys, data["boundary"], verdicts=data["exact"], along=xs, color="k", lw=2)
-        _boundary_lines(ax, xs, data.get("boundary_columns", []), columns=True, verdicts=data["exact"], along=ys,
-                        color="k", lw=2)
+        _boundary_lines(ax, ys, data["boundary"], data["exact"], xs, color="k", lw=2)
+        _boundary_lines(ax, xs, data.get("boundary_columns", []), data["exact"], ys, columns=True, color="k", lw=2)
         handles.append(Line2D([], [], color="k", lw=2, marker=".", label="exact boundary (refined on grid lines)"))
     hatches = {"1": "////", "2": "\\\\\\\\"}
     cols = {"1": "C2", "2": "C1"}
@@ -703,8 +701,8 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
         rows = data.get("modal_boundary", {}).get(n, [])
         cols_n = data.get("modal_boundary_columns", {}).get(n, [])
         if any(r for r in rows + cols_n if r):
-            _boundary_lines(ax, ys, rows, verdicts=a, along=xs, color=col, lw=1.5, ls="--")
-            _boundary_lines(ax, xs, cols_n, columns=True, verdicts=a, along=ys, color=col, lw=1.5, ls="--")
+            _boundary_lines(ax, ys, rows, a, xs, color=col, lw=1.5, ls="--")
+            _boundary_lines(ax, xs, cols_n, a, ys, columns=True, color=col, lw=1.5, ls="--")
             handles.append(Line2D([], [], color=col, ls="--", label=f"N={n} {data['basis']} boundary (refined)"))
         elif np.isfinite(m).any():
             handles.append(Line2D([], [], color=col, ls="--",
@@ -712,11 +710,10 @@ def plot_map(data: dict, title: str = "", nominal=None) -> Figure:
                                         "everywhere"))
         false = np.where((m > 0.5) & (ex < 0.5), 1.0, 0.0)
         if false.any():
-            # where the refined boundaries put it (the grid points counted in the legend)
-            fx, fy, mf = map_shading(data, modes=n)
-            _, _, ef = map_shading(data)
-            FX, FY = np.meshgrid(fx, fy)
-            ax.contourf(FX, FY, np.where((mf > 0) & (ef < 0), 1.0, 0.0), levels=[0.5, 1.5], colors="none",
+            # where the refined boundaries put it (the grid points counted in the legend); the
+            # modal shading on the same fine grid as the exact one (same axes, same sampling)
+            _, _, mf = map_shading(data, modes=n)
+            ax.contourf(FX, FY, np.where((mf > 0) & (exact_field < 0), 1.0, 0.0), levels=[0.5, 1.5], colors="none",
                         hatches=[hatches.get(n, "..")])
             handles.append(Patch(facecolor="none", edgecolor=col, hatch=hatches.get(n, ".."),
                                  label=f"false stability, N={n} ({int(false.sum())} grid points)"))

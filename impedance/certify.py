@@ -34,6 +34,9 @@ from .solve import RootFinder
 REAL_RTOL = 1e-9
 #: radius of the small circle around each pole, relative to |p| (zeros inside count as decoupled modes)
 POLE_RADIUS = 1e-7
+#: every rod mode with undamped frequency below this multiple of the band is a pole taken into
+#: account (the rectangle's corners lie within 1.36 times the band; DERIVATION.md, "The region")
+POLE_REACH = 1.45
 #: refinement thresholds of the phase tracking: per sampled segment, arg and log|D| changes
 _MAX_DARG = 0.6
 _MAX_DLOG = 1.0
@@ -310,7 +313,7 @@ def certify(system, roots, max_frequency, finder=None, locate=True) -> Certifica
     wmax = float(max_frequency)
     D = _Counter(finder)
     listed = _as_complex(roots)
-    poles = _decoupled_poles(finder, 1.05 * wmax, 1.45 * wmax)
+    poles = _decoupled_poles(finder, 1.05 * wmax, POLE_REACH * wmax)
     region = _Region(finder, wmax, listed, poles)
     N_D = _count(D, region)
     # the poles in the rectangle: winding of D on a small circle around each (its local order

@@ -61,7 +61,6 @@ def _axial_decoupled(fr, W, count):
     return sorted(np.concatenate([np.abs(wn - W), wn + W]).tolist())
 
 
-
 def covering_frequencies(frequencies, reach: float, count: int = 4, limit: int = 256) -> np.ndarray:
     """The lowest decoupled frequencies of one rod and plane, up to a mode or two above ``reach``.
 

@@ -617,12 +617,15 @@ def _track(system, path, values, max_frequency, check_every):
             finder = RootFinder(systems[i], max_frequency)
             finder.solve()  # certified: raises NumericalError if the root list is not complete
         except NumericalError as err:
+            from .certify import POLE_REACH
+
             W = systems[i].spin_rate
             # the band is the sweep's (that of its largest value): at a slow spin it asks for
             # many times W of the rods, which is what the rod solver could not resolve
             gaps.setdefault(i, f"{err} [band asked for at this value: Im s up to {max_frequency:.4g} rad/s"
                                + (f" = {max_frequency / W:.3g} W (W = {W:.4g} rad/s); the certificate needs the "
-                                  f"rods' modes up to 1.45x the band; a narrower band (--max-frequency) may resolve it]"
+                                  f"rods' modes up to {POLE_REACH:g}x the band; a narrower band (--max-frequency) may "
+                                  "resolve it]"
                                   if W > 0 else "]"))
             return None
         gaps.pop(i, None)

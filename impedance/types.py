@@ -136,7 +136,7 @@ class CampbellResult:
         """
         import matplotlib.pyplot as plt
 
-        from ..results import NEUTRAL_FLOOR, growth_classes, growth_norm, growth_ticks
+        from ..results import NEUTRAL_FLOOR, growth_classes, growth_norm, label_growth_colorbar
 
         if ax is None:
             fig, ax = plt.subplots(figsize=(7, 5.4), layout="constrained")
@@ -152,10 +152,7 @@ class CampbellResult:
         if (~neutral).any():
             sc = ax.scatter(w[~neutral], f[~neutral], c=g[~neutral], cmap="coolwarm", norm=growth_norm(g[~neutral]),
                             s=8)
-            cb = fig.colorbar(sc, ax=ax, label="growth rate Re s [1/s] (symmetric log scale)")
-            ticks = growth_ticks(sc.norm)
-            cb.set_ticks(ticks)
-            cb.set_ticklabels([f"{t:.1e}" if t else "0" for t in ticks])
+            label_growth_colorbar(fig.colorbar(sc, ax=ax, label="growth rate Re s [1/s] (symmetric log scale)"))
         speeds = np.asarray(self.spin_rates, dtype=float)
         nut = np.array([n.frequency for n in self.nutation])
         inside = sorted((wc, i) for i, wc in (rod_critical or {}).items() if speeds.min() < wc < speeds.max())

@@ -47,6 +47,13 @@ def growth_ticks(norm) -> list:
     return sorted([-gmax] + [-m for m in mid] + [0.0] + mid + [gmax])
 
 
+def label_growth_colorbar(colorbar) -> None:
+    """Put :func:`growth_ticks` on a colour bar of a :func:`growth_norm` scale, labelled in 1/s."""
+    ticks = growth_ticks(colorbar.norm)
+    colorbar.set_ticks(ticks)
+    colorbar.set_ticklabels([f"{t:.1e}" if t else "0" for t in ticks])
+
+
 @dataclass
 class Root:
     """One natural frequency of a model.
