@@ -949,22 +949,14 @@ def _nutation_beyond_limit(system, undamped, st, block) -> NutationMode | None:
 def _critical_root(model, block, st, system, tol):
     """(CriticalPencil, (omega*, samples)) of the branch from the critical hub inertia, or (None, None).
 
-    Below the limit only (K > 0, every rod subcritical): the pencil on the nutation's block
-    with the shift of I3 to the limit, -lambda_min(K) (:func:`spinstab.branch.critical_delta`),
-    marched from the quasi-static estimate (:func:`spinstab.branch.critical_branch`); the march
-    None where the branch is not followed.
+    :func:`spinstab.branch.branch_from_critical_inertia` with the exact model's pencil on the
+    nutation's block (below the limit only; the march None where the branch is not followed).
     """
-    from ..branch import critical_branch, critical_delta
+    from ..branch import branch_from_critical_inertia
     from .homotopy import CriticalPencil
 
-    if st.margin <= 0.0 or st.supercritical_rods:
-        return None, None
-    delta = critical_delta(st.margin_matrix)
-    if not delta < 0:
-        return None, None
-    pencil = CriticalPencil(model, block, delta)
-    est = _nut.quasi_static_nutation(st.margin_matrix, system.mass_properties.inertia, system.spin_rate)
-    return pencil, critical_branch(pencil, abs(est), tol=tol)
+    return branch_from_critical_inertia(st, system.mass_properties.inertia, system.spin_rate,
+                                        lambda delta: CriticalPencil(model, block, delta), tol)
 
 
 def _nutation_below_limit(system, undamped, st, block, elastic_pencil, w0) -> NutationMode | None:

@@ -757,7 +757,6 @@ class ModalModel:
         ``st``: this model's :meth:`stability`."""
         from dataclasses import replace as _replace
         from .. import branch as _branch
-        from .. import nutation as _nut
 
         if not self.n or st.margin <= 0.0 or st.supercritical_rods:
             return None
@@ -765,11 +764,8 @@ class ModalModel:
             _replace(self.system, rods=tuple(_replace(r, damping=0.0) for r in self.system.rods)),
             modes=self.modes, basis=self.basis)
         try:
-            delta = _branch.critical_delta(st.margin_matrix)
-            if not delta < 0:
-                return None
-            est = _nut.quasi_static_nutation(st.margin_matrix, self.J0, self.system.spin_rate)
-            found = _branch.critical_branch(_CriticalPencil(und, delta), abs(est), tol=1e-10)
+            _, found = _branch.branch_from_critical_inertia(st, self.J0, self.system.spin_rate,
+                                                            lambda delta: _CriticalPencil(und, delta), 1e-10)
         except (np.linalg.LinAlgError, ValueError):
             return None
         return None if found is None else found[0]

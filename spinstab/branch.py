@@ -196,3 +196,24 @@ def critical_branch(pencil, w_est: float, tol: float = 1e-13):
     return _march(pencil, [first], wa, dphi, tol, reach=w_est)
 
 
+def branch_from_critical_inertia(st, inertia, spin_rate: float, make_pencil, tol: float):
+    """(pencil, (omega*, samples)) of the nutation's branch from the critical hub inertia, or (None, None).
+
+    Both models' definition below the limit (impedance/DERIVATION.md, "The nutation below the
+    limit: from the critical hub inertia"): only where K > 0 and every rod is subcritical
+    (``st``: a stability result with ``margin``, ``margin_matrix`` (kg m^2, 2 x 2) and
+    ``supercritical_rods``). ``make_pencil(delta)``: the model's critical pencil for the shift
+    delta (kg m^2) of I3 (:func:`critical_delta`); ``inertia`` (kg m^2, 3 x 3) and
+    ``spin_rate`` (rad/s) give the quasi-static estimate the march starts from
+    (:func:`critical_branch`, which returns None where the branch is not followed).
+    """
+    from .nutation import quasi_static_nutation
+
+    if st.margin <= 0.0 or st.supercritical_rods:
+        return None, None
+    delta = critical_delta(st.margin_matrix)
+    if not delta < 0:
+        return None, None
+    pencil = make_pencil(delta)
+    est = quasi_static_nutation(st.margin_matrix, inertia, spin_rate)
+    return pencil, critical_branch(pencil, abs(est), tol=tol)
